@@ -1,0 +1,88 @@
+// The low-level stage of one frame: image -> edges -> edge segments -> lines.
+//
+// LowLevelFrame holds every buffer the stage needs for one image size (reserved once by
+// Prepare(); a second frame of the same size allocates nothing). The stage is cut into phases;
+// the "band" and "chunk" phases touch disjoint rows / chains / lines per index and may run
+// concurrently for different indices, the others are serial. Band and chunk sizes are fixed
+// constants, never derived from the thread count, so the output is the same at any number of
+// threads. RunLowLevelSerial() runs all phases in order on the calling thread; the pipeline
+// layer runs the same phases in a oneTBB arena (pipeline/low_level_stage.h).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/lines.h"
+#include "engine/segments.h"
+#include "engine/status.h"
+#include "kernels/edges.h"
+#include "kernels/image_view.h"
+#include "kernels/lines.h"
+
+namespace gestalt {
+
+struct LowLevelOptions {
+  EdgeOptions edges;
+  LineFitOptions lines;
+  Status Validate() const;
+};
+
+struct LowLevelSummary {
+  int width = 0;
+  int height = 0;
+  HysteresisThresholds thresholds;  // magnitude units (kGradientScale per grey level)
+  uint32_t maxima = 0;              // suppressed maxima before hysteresis
+  uint32_t edgels = 0;              // edgels in segments
+  uint32_t segments = 0;
+  uint32_t lines = 0;
+  // Reference 2.1: p_e = edgels / image area; p_ee = 1 - 1 / mean segment length (the chance
+  // that the next pixel along a curve is again an edgel). Used by significance formulas.
+  double p_e = 0;
+  double p_ee = 0;
+};
+
+// Rows per band and chains / lines per chunk: the units of intra-frame parallel work.
+inline constexpr int kBandRows = 32;
+inline constexpr int kChainsPerChunk = 128;
+inline constexpr int kLinesPerChunk = 256;
+
+class LowLevelFrame {
+ public:
+  // Sizes every buffer for width x height; reallocates only when the image grows.
+  void Prepare(int width, int height);
+
+  // Phases, in order. Bands: [0, BandCount()); chain chunks: [0, ChainChunkCount()), valid
+  // after LinkEdges(); line chunks: [0, LineChunkCount()), valid after CollectPieces().
+  int BandCount() const;
+  void GradientBand(ImageView<const uint8_t> gray, int band);
+  void SuppressBand(const LowLevelOptions& options, int band);
+  void LinkEdges(const LowLevelOptions& options);
+  int ChainChunkCount() const;
+  void SplitChainChunk(const LowLevelOptions& options, int chunk);
+  void CollectPieces(const LowLevelOptions& options);
+  int LineChunkCount() const;
+  void FitLineChunk(int chunk);
+  void FinishLines(const LowLevelOptions& options);
+
+  const EdgeSegmentStore& segments() const { return segments_; }
+  const LineStore& lines() const { return lines_; }
+  const LowLevelSummary& summary() const { return summary_; }
+
+ private:
+  int width_ = 0;
+  int height_ = 0;
+  EdgeScratch edge_scratch_;
+  std::vector<int16_t> band_rows_;       // per band: 2 x width temporaries
+  std::vector<MaximaStats> band_stats_;  // per band, pooled in band order
+  EdgeSegmentStore segments_;
+  std::vector<uint8_t> breaks_;  // per edgel: split marks (kernels/lines.h)
+  std::vector<uint8_t> keep_;    // per line candidate
+  LineStore lines_;
+  LowLevelSummary summary_;
+};
+
+// All phases on the calling thread.
+void RunLowLevelSerial(ImageView<const uint8_t> gray, const LowLevelOptions& options,
+                       LowLevelFrame& frame);
+
+}  // namespace gestalt

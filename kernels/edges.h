@@ -1,0 +1,108 @@
+// Edge kernels: gradient, non-maximum suppression, image-derived hysteresis thresholds and
+// linking of edge pixels into ordered chains of sub-pixel edgels.
+//
+// All functions are stateless and re-entrant. Per-pixel buffers live in an EdgeScratch the
+// caller owns and reuses; the row-band functions (ComputeGradientRows, SuppressNonMaximaRows)
+// write only the rows of their band, so disjoint bands may run concurrently. Linking is serial.
+// Coordinates follow kernels/image_view.h (pixel centres at integers).
+//
+// Reference: vs3-algorithms.md section 2.1 (Matas/Deriche gradient, NMS, automatic hysteresis
+// thresholds, linking). We differ where noted in the .cc: a binomial-smoothed Sobel operator
+// instead of the recursive Deriche filter, and linking that follows the edge instead of
+// building a pixel graph.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "kernels/image_view.h"
+
+namespace gestalt {
+
+// Gradient operator support: 5x5 (binomial [1 4 6 4 1] smoothing times derivative
+// [-1 -2 0 2 1]); the outermost kBorder rows/columns get zero gradient.
+inline constexpr int kGradientBorder = 2;
+// Gradient magnitude of an ideal step edge of one grey level: 16 (sum of the smoothing taps) x
+// 3 (response of the derivative taps to a unit step). A 255 step gives 12240, so gradient
+// components fit in int16 and magnitudes in uint16.
+inline constexpr int kGradientScale = 48;
+
+struct EdgeOptions {
+  // High hysteresis threshold = high_factor x mean magnitude of the non-maximum-suppressed
+  // pixels (reference 2.1 uses 1.0). Tuned on the York Urban train split (docs/RESULTS.md).
+  float high_factor = 1.0f;
+  // Low threshold = low_ratio x high (reference 2.1: high / 10).
+  float low_ratio = 0.1f;
+  // Floor for the high threshold, as a step contrast in grey levels: keeps flat or nearly flat images
+  // from turning sensor and JPEG noise into edges (LSD's quantisation-noise bound is ~5.2).
+  float min_high_grey = 4.0f;
+  // Floor for any suppressed maximum to count at all, as a step contrast in grey levels (one
+  // grey level is the quantisation step of 8-bit input).
+  float min_magnitude_grey = 1.0f;
+  // Chains with fewer edgels are dropped (reference: isolated pixels and pairs are not emitted).
+  int min_chain_edgels = 3;
+};
+
+// Per-pixel buffers for one image size. Reserve() allocates only when the size grows.
+struct EdgeScratch {
+  int width = 0;
+  int height = 0;
+  std::vector<int16_t> gx;       // d/dx, kGradientScale x grey level per pixel
+  std::vector<int16_t> gy;       // d/dy
+  std::vector<uint16_t> mag;     // rounded |g|
+  std::vector<uint8_t> state;    // per pixel: see EdgelState in edges.cc
+  std::vector<int32_t> stack;    // linking work list (pixel indices)
+  std::vector<int32_t> walk;     // one walk direction of the current chain (pixel indices)
+  void Reserve(int w, int h);
+};
+
+// Sum and count of the suppressed maxima of one band (integers: order-independent sums).
+struct MaximaStats {
+  uint64_t sum = 0;
+  uint64_t count = 0;
+  void Add(const MaximaStats& o) {
+    sum += o.sum;
+    count += o.count;
+  }
+};
+
+struct HysteresisThresholds {
+  uint16_t high = 0;  // magnitude units (kGradientScale x grey level)
+  uint16_t low = 0;
+};
+
+// Gradient of rows [rows.begin, rows.end) of `gray` into scratch.gx/gy/mag. `row_tmp` is the
+// band's own temporary (at least 2 x width values), so concurrent bands never share it.
+void ComputeGradientRows(ImageView<const uint8_t> gray, RowRange rows, EdgeScratch& scratch,
+                         std::span<int16_t> row_tmp);
+
+// Marks the local maxima of |g| along the gradient direction in rows `rows` (needs the
+// gradient of rows rows.begin-1 .. rows.end). Returns the band's statistics.
+MaximaStats SuppressNonMaximaRows(RowRange rows, const EdgeOptions& options,
+                                  EdgeScratch& scratch);
+
+// The automatic thresholds of reference 2.1 from the pooled statistics.
+HysteresisThresholds ComputeThresholds(const MaximaStats& stats, const EdgeOptions& options);
+
+// Output of linking: edgels (sub-pixel positions and gradient direction) and, per chain, the
+// index one past its last edgel. Capacity is reserved by the caller; linking never grows it
+// beyond width x height edgels.
+struct EdgelChains {
+  std::vector<float> x;
+  std::vector<float> y;
+  std::vector<uint32_t> chain_end;  // chain c covers [chain_end[c-1], chain_end[c])
+  void Clear();
+  void Reserve(std::size_t edgels, std::size_t chains);
+  std::size_t ChainCount() const { return chain_end.size(); }
+  std::size_t ChainBegin(std::size_t c) const { return c == 0 ? 0 : chain_end[c - 1]; }
+};
+
+// Hysteresis and linking: every maximum >= high seeds a chain; the chain follows connected
+// maxima >= low in both directions; maxima connected to a chain but not taken by it start
+// chains of their own (so the set of kept pixels is exactly the hysteresis result).
+// Deterministic: seeds are visited in raster order.
+void LinkEdges(HysteresisThresholds thresholds, const EdgeOptions& options, EdgeScratch& scratch,
+               EdgelChains& chains);
+
+}  // namespace gestalt

@@ -1,0 +1,208 @@
+#include "pipeline/image_io.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <fstream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace gestalt {
+namespace {
+
+constexpr std::array<const char*, 12> kImageExtensions = {
+    ".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm", ".pnm", ".pbm",
+    ".jpe"};
+
+uint32_t BigEndian32(const uint8_t* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
+}
+uint32_t BigEndian16(const uint8_t* p) { return (uint32_t{p[0]} << 8) | p[1]; }
+
+struct HeaderInfo {
+  bool known = false;  // the header gave a size
+  int64_t width = 0;
+  int64_t height = 0;
+};
+
+Status CheckPng(const std::vector<uint8_t>& b, HeaderInfo& info) {
+  // 8-byte signature, then the IHDR chunk: length(4) "IHDR"(4) width(4) height(4) ...
+  if (b.size() < 33 || b[12] != 'I' || b[13] != 'H' || b[14] != 'D' || b[15] != 'R') {
+    return DataLoss("truncated or corrupt PNG (no IHDR header)");
+  }
+  info = {true, BigEndian32(&b[16]), BigEndian32(&b[20])};
+  return Status::Ok();
+}
+
+Status CheckJpeg(const std::vector<uint8_t>& b, HeaderInfo& info) {
+  // Walk the marker segments up to the first start-of-scan, reading the frame size from the
+  // SOFn segment. Entropy-coded data never contains FF D9 (FF is always stuffed), so the
+  // image is complete only if an EOI marker follows the start of scan.
+  std::size_t pos = 2;
+  std::size_t scan = 0;
+  while (pos + 4 <= b.size()) {
+    if (b[pos] != 0xFF) return DataLoss("corrupt JPEG (bad marker)");
+    const uint8_t marker = b[pos + 1];
+    if (marker == 0xFF) {
+      ++pos;
+      continue;
+    }
+    const std::size_t len = BigEndian16(&b[pos + 2]);
+    if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {
+      if (pos + 9 > b.size()) break;
+      info = {true, BigEndian16(&b[pos + 7]), BigEndian16(&b[pos + 5])};
+    }
+    if (marker == 0xDA) {
+      scan = pos + 2 + len;
+      break;
+    }
+    pos += 2 + len;
+  }
+  if (scan == 0 || scan > b.size()) return DataLoss("truncated JPEG (no image data)");
+  if (!info.known) return DataLoss("corrupt JPEG (no frame header)");
+  bool has_eoi = false;
+  for (std::size_t i = b.size() - 1; i > scan; --i) {
+    if (b[i - 1] == 0xFF && b[i] == 0xD9) {
+      has_eoi = true;
+      break;
+    }
+    // Trailing bytes after EOI are tolerated, but only a few kilobytes of them.
+    if (b.size() - i > 4096) break;
+  }
+  if (!has_eoi) return DataLoss("truncated JPEG (no end-of-image marker)");
+  return Status::Ok();
+}
+
+Status CheckBmp(const std::vector<uint8_t>& b, HeaderInfo& info) {
+  if (b.size() < 26) return DataLoss("truncated BMP header");
+  auto le32 = [&](std::size_t o) {
+    return static_cast<int32_t>(uint32_t{b[o]} | (uint32_t{b[o + 1]} << 8) |
+                                (uint32_t{b[o + 2]} << 16) | (uint32_t{b[o + 3]} << 24));
+  };
+  const int64_t w = le32(18);
+  const int64_t h = le32(22);
+  info = {true, w, h < 0 ? -h : h};
+  return Status::Ok();
+}
+
+Status CheckSize(int64_t w, int64_t h, const ImageLimits& limits) {
+  if (w <= 0 || h <= 0) {
+    return InvalidArgument("image has zero size (" + std::to_string(w) + "x" +
+                           std::to_string(h) + ")");
+  }
+  if (w > limits.max_side || h > limits.max_side || w * h > limits.max_pixels) {
+    return Unsupported("image is " + std::to_string(w) + "x" + std::to_string(h) +
+                       ", over the limit of " + std::to_string(limits.max_pixels) +
+                       " pixels / " + std::to_string(limits.max_side) + " px per side");
+  }
+  return Status::Ok();
+}
+
+std::string LowerExtension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+// Extensions whose signature we check ourselves.
+bool ClaimsSignedFormat(const std::filesystem::path& path) {
+  const std::string ext = LowerExtension(path);
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".jpe" || ext == ".bmp";
+}
+
+}  // namespace
+
+bool HasImageExtension(const std::filesystem::path& path) {
+  const std::string ext = LowerExtension(path);
+  return std::find(kImageExtensions.begin(), kImageExtensions.end(), ext) !=
+         kImageExtensions.end();
+}
+
+Status ReadImageFile(const std::filesystem::path& path, const ImageLimits& limits,
+                     std::vector<uint8_t>& bytes, cv::Mat& image) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(st)) return NotFound("no such file");
+  if (std::filesystem::is_directory(st)) return InvalidArgument("is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFound("cannot open file for reading");
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size <= 0) return DataLoss("file is empty");
+  bytes.resize(static_cast<std::size_t>(size));
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), size)) return DataLoss("read error");
+
+  HeaderInfo info;
+  Status header;
+  static constexpr uint8_t kPng[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
+  if (bytes.size() >= 8 && std::equal(kPng, kPng + 8, bytes.begin())) {
+    header = CheckPng(bytes, info);
+  } else if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) {
+    header = CheckJpeg(bytes, info);
+  } else if (bytes.size() >= 2 && bytes[0] == 'B' && bytes[1] == 'M') {
+    header = CheckBmp(bytes, info);
+  } else if (ClaimsSignedFormat(path)) {
+    // A .png / .jpg / .bmp whose bytes are not that format (a text file, say) is rejected
+    // without handing it to a decoder.
+    return Unsupported("not an image: contents do not match the " +
+                       path.extension().string() + " file signature");
+  }
+  if (!header.ok()) return header;
+  if (info.known) {
+    if (Status s = CheckSize(info.width, info.height, limits); !s.ok()) return s;
+  }
+  try {
+    image = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    return DataLoss(std::string("cannot decode image: ") + e.what());
+  }
+  if (image.empty()) return DataLoss("cannot decode image (corrupt or unsupported format)");
+  return CheckSize(image.cols, image.rows, limits);
+}
+
+Status ToGray8(const cv::Mat& image, cv::Mat& gray) {
+  cv::Mat eight;
+  const cv::Mat* src = &image;
+  switch (image.depth()) {
+    case CV_8U:
+      break;
+    case CV_16U:
+      image.convertTo(eight, CV_8U, 1.0 / 257.0);
+      src = &eight;
+      break;
+    default:
+      return Unsupported("unsupported pixel depth (only 8- and 16-bit integer images)");
+  }
+  switch (src->channels()) {
+    case 1:
+      if (src == &image) {
+        src->copyTo(gray);
+      } else {
+        gray = eight;
+      }
+      return Status::Ok();
+    case 2:
+      cv::extractChannel(*src, gray, 0);  // grey + alpha
+      return Status::Ok();
+    case 3:
+      cv::cvtColor(*src, gray, cv::COLOR_BGR2GRAY);
+      return Status::Ok();
+    case 4:
+      cv::cvtColor(*src, gray, cv::COLOR_BGRA2GRAY);
+      return Status::Ok();
+    default:
+      return Unsupported("unsupported channel count " + std::to_string(src->channels()));
+  }
+}
+
+ImageView<const uint8_t> ViewOf(const cv::Mat& gray) {
+  GESTALT_CHECK(gray.type() == CV_8UC1);
+  return ImageView<const uint8_t>(gray.ptr<uint8_t>(), gray.cols, gray.rows,
+                                  static_cast<std::ptrdiff_t>(gray.step1()));
+}
+
+}  // namespace gestalt

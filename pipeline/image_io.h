@@ -1,0 +1,45 @@
+// The OpenCV image boundary: reading image files with clear, file-naming errors, and turning
+// any supported pixel format into the 8-bit grey image the kernels read.
+//
+// Supported: whatever OpenCV's imgcodecs decodes (PNG, JPEG, BMP, TIFF, WebP, PNM, ...), 8- or
+// 16-bit, 1, 3 or 4 channels (alpha is ignored). Files are checked before decoding: the size
+// in the header against ImageLimits, PNG/JPEG signatures, and a JPEG must end with its EOI
+// marker (a truncated JPEG is rejected rather than decoded into grey garbage).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "engine/status.h"
+#include "kernels/image_view.h"
+
+namespace gestalt {
+
+struct ImageLimits {
+  // Largest accepted image, in pixels: 50 MP covers 8K video frames (33 MP) and most camera
+  // sensors while bounding a frame's buffers (~25 bytes per pixel) to about 1.3 GB.
+  int64_t max_pixels = 50'000'000;
+  // Largest side: pixel indices are 32-bit and row offsets int; 2^15 keeps far from both.
+  int max_side = 32768;
+};
+
+// True for the file extensions a folder scan picks up (case-insensitive).
+bool HasImageExtension(const std::filesystem::path& path);
+
+// Reads and decodes `path` into `image` (as stored: depth and channels unchanged).
+// `bytes` is reusable scratch for the file contents. Errors name the problem, not the file
+// (the caller prefixes the path).
+Status ReadImageFile(const std::filesystem::path& path, const ImageLimits& limits,
+                     std::vector<uint8_t>& bytes, cv::Mat& image);
+
+// Converts a decoded image to 8-bit grey (luminance, cv::COLOR_BGR2GRAY weights; 16-bit is
+// scaled by 1/257). `gray` is reused when it already has the right size.
+Status ToGray8(const cv::Mat& image, cv::Mat& gray);
+
+// A borrowed view of an 8-bit single-channel cv::Mat.
+ImageView<const uint8_t> ViewOf(const cv::Mat& gray);
+
+}  // namespace gestalt

@@ -1,0 +1,105 @@
+#include "pipeline/stream.h"
+
+#include <exception>
+
+#include <tbb/flow_graph.h>
+
+#include "pipeline/executor.h"
+#include "pipeline/image_io.h"
+#include "pipeline/low_level_stage.h"
+
+namespace gestalt {
+
+struct StreamProcessor::Impl {
+  explicit Impl(int threads) : executor(threads) {}
+  Executor executor;
+};
+
+Status StreamOptions::Validate() const {
+  if (threads < 0) return InvalidArgument("threads must be >= 0");
+  if (frames_in_flight < 0) return InvalidArgument("frames_in_flight must be >= 0");
+  return low_level.Validate();
+}
+
+StreamProcessor::StreamProcessor(const StreamOptions& options)
+    : options_(options), impl_(std::make_unique<Impl>(options.threads)) {
+  const int t = impl_->executor.threads();
+  const int slots = options.frames_in_flight > 0 ? options.frames_in_flight : (t == 1 ? 1 : t + 1);
+  pool_.resize(static_cast<std::size_t>(slots));
+}
+
+StreamProcessor::~StreamProcessor() = default;
+
+int StreamProcessor::threads() const { return impl_->executor.threads(); }
+
+void StreamProcessor::Process(Frame& frame, const LoadFn& load) {
+  try {
+    frame.status = load(frame.index, frame.image);
+    if (!frame.status.ok()) return;
+    const auto start = std::chrono::steady_clock::now();
+    frame.status = ToGray8(frame.image, frame.gray);
+    if (!frame.status.ok()) return;
+    RunLowLevel(ViewOf(frame.gray), options_.low_level, impl_->executor, frame.low_level);
+    frame.detect_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count();
+  } catch (const std::exception& e) {
+    frame.status = DataLoss(std::string("internal error: ") + e.what());
+  }
+}
+
+void StreamProcessor::Run(std::size_t count, const LoadFn& load, const SinkFn& sink) {
+  const std::size_t slots = pool_.size();
+  auto slot = [&](std::size_t i) -> Frame& { return pool_[i % slots]; };
+  auto deliver = [&](Frame& f) {
+    try {
+      sink(f);
+    } catch (...) {
+      // The sink is the caller's; it must not throw, but one bad frame never stops a stream.
+    }
+  };
+  if (impl_->executor.threads() == 1) {
+    for (std::size_t i = 0; i < count; ++i) {
+      Frame& f = slot(i);
+      f.index = i;
+      Process(f, load);
+      deliver(f);
+    }
+    return;
+  }
+  impl_->executor.Run([&] {
+    namespace flow = tbb::flow;
+    flow::graph g;
+    std::size_t next = 0;
+    flow::input_node<std::size_t> input(g, [&](tbb::flow_control& fc) -> std::size_t {
+      if (next >= count) {
+        fc.stop();
+        return 0;
+      }
+      return next++;
+    });
+    flow::limiter_node<std::size_t> limiter(g, slots);
+    flow::function_node<std::size_t, std::size_t> process(
+        g, flow::unlimited, [&](std::size_t i) {
+          Frame& f = slot(i);
+          f.index = i;
+          Process(f, load);
+          return i;
+        });
+    flow::sequencer_node<std::size_t> order(g, [](std::size_t i) { return i; });
+    flow::function_node<std::size_t, flow::continue_msg> output(
+        g, flow::serial, [&](std::size_t i) {
+          deliver(slot(i));
+          return flow::continue_msg();
+        });
+    flow::make_edge(input, limiter);
+    flow::make_edge(limiter, process);
+    flow::make_edge(process, order);
+    flow::make_edge(order, output);
+    flow::make_edge(output, limiter.decrementer());
+    input.activate();
+    g.wait_for_all();
+  });
+}
+
+}  // namespace gestalt

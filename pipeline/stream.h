@@ -1,0 +1,67 @@
+// StreamProcessor: runs the per-frame stages over a sequence of frames as a oneTBB flow graph.
+//
+//   input (indices, in order) -> limiter (frames in flight <= pool size)
+//     -> load + low-level (unlimited: frames in parallel, each frame's phases in parallel too)
+//     -> sequencer (restores index order) -> sink (serial, in order) -> frees the slot
+//
+// Frames live in a pool of preallocated slots; a slot's buffers are reused from frame to frame,
+// which bounds memory and latency. Because frames leave the sink in order and enter the graph
+// in order, the frames in flight are always consecutive indices, so slot = index % pool size.
+// With threads == 1 the same stages run as a plain loop on the calling thread (no oneTBB).
+// Bodies never throw: a frame that fails to load carries its Status to the sink.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "engine/low_level.h"
+#include "engine/status.h"
+
+namespace gestalt {
+
+struct StreamOptions {
+  int threads = 0;           // 0: all hardware threads; 1: serial
+  int frames_in_flight = 0;  // pool size; 0: threads + 1 (one frame per thread plus the sink's)
+  LowLevelOptions low_level;
+  Status Validate() const;
+};
+
+// One slot of the frame pool.
+struct Frame {
+  std::size_t index = 0;
+  Status status;
+  cv::Mat image;  // as loaded (kept for overlays)
+  cv::Mat gray;   // 8-bit grey, what the kernels read
+  LowLevelFrame low_level;
+  double detect_ms = 0;  // grey conversion + low-level stage, wall clock
+};
+
+// Fills `image` for frame `index`; runs concurrently for different indices.
+using LoadFn = std::function<Status(std::size_t index, cv::Mat& image)>;
+// Receives every frame once, in index order, on one thread at a time.
+using SinkFn = std::function<void(const Frame& frame)>;
+
+class StreamProcessor {
+ public:
+  explicit StreamProcessor(const StreamOptions& options);
+  ~StreamProcessor();
+
+  // Processes frames [0, count). Returns when every frame has reached the sink.
+  void Run(std::size_t count, const LoadFn& load, const SinkFn& sink);
+
+  int threads() const;
+  int pool_size() const { return static_cast<int>(pool_.size()); }
+
+ private:
+  void Process(Frame& frame, const LoadFn& load);
+  StreamOptions options_;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<Frame> pool_;
+};
+
+}  // namespace gestalt

@@ -1,0 +1,142 @@
+#include "tools/detect_command.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "tools/result_writer.h"
+
+namespace gestalt {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Job {
+  fs::path path;
+  std::string error;  // set when the input is unusable before loading
+};
+
+// Expands files and folders into jobs, in command-line order (folders sorted by name).
+std::vector<Job> ExpandInputs(const std::vector<std::string>& inputs) {
+  std::vector<Job> jobs;
+  for (const std::string& in : inputs) {
+    const fs::path p(in);
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+      std::vector<fs::path> files;
+      for (const auto& entry : fs::directory_iterator(p, ec)) {
+        if (entry.is_regular_file(ec) && HasImageExtension(entry.path())) {
+          files.push_back(entry.path());
+        }
+      }
+      if (ec) {
+        jobs.push_back({p, "cannot list directory: " + ec.message()});
+        continue;
+      }
+      if (files.empty()) {
+        jobs.push_back({p, "directory contains no image files"});
+        continue;
+      }
+      std::sort(files.begin(), files.end());
+      for (auto& f : files) jobs.push_back({std::move(f), {}});
+    } else {
+      jobs.push_back({p, {}});
+    }
+  }
+  // Two inputs with one stem would overwrite each other's results.
+  std::map<std::string, fs::path> seen;
+  for (Job& j : jobs) {
+    if (!j.error.empty()) continue;
+    const auto [it, inserted] = seen.emplace(j.path.stem().string(), j.path);
+    if (!inserted) j.error = "output name clashes with " + it->second.string();
+  }
+  return jobs;
+}
+
+Status EnsureDir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    return NotFound("cannot create output directory " + dir.string() + ": " + ec.message());
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+int RunDetect(const DetectOptions& options) {
+  for (const auto& dir : {options.out_dir, options.overlay_dir}) {
+    if (!dir) continue;
+    if (Status s = EnsureDir(*dir); !s.ok()) {
+      std::fprintf(stderr, "gestalt: error: %s\n", s.message().c_str());
+      return 1;
+    }
+  }
+  const std::vector<Job> jobs = ExpandInputs(options.inputs);
+  StreamOptions stream = options.stream;
+  stream.threads = options.threads;
+  if (Status s = stream.Validate(); !s.ok()) {
+    std::fprintf(stderr, "gestalt: error: %s\n", s.message().c_str());
+    return 2;
+  }
+  StreamProcessor processor(stream);
+  int failures = 0;
+  double total_ms = 0;
+  std::size_t done = 0;
+  auto fail = [&](const fs::path& path, const std::string& message) {
+    ++failures;
+    std::fprintf(stderr, "gestalt: error: %s: %s\n", path.string().c_str(), message.c_str());
+  };
+
+  const LoadFn load = [&](std::size_t i, cv::Mat& image) -> Status {
+    const Job& job = jobs[i];
+    if (!job.error.empty()) return InvalidArgument(job.error);
+    thread_local std::vector<uint8_t> bytes;
+    return ReadImageFile(job.path, options.limits, bytes, image);
+  };
+  const SinkFn sink = [&](const Frame& frame) {
+    const Job& job = jobs[frame.index];
+    ++done;
+    if (!frame.status.ok()) {
+      fail(job.path, frame.status.message());
+      return;
+    }
+    const LowLevelSummary& summary = frame.low_level.summary();
+    if (summary.width < 2 * kGradientBorder + 1 || summary.height < 2 * kGradientBorder + 1) {
+      std::fprintf(stderr, "gestalt: warning: %s: %dx%d is smaller than the %dx%d gradient "
+                   "support; no edges can be found\n", job.path.string().c_str(),
+                   summary.width, summary.height, 2 * kGradientBorder + 1,
+                   2 * kGradientBorder + 1);
+    }
+    total_ms += frame.detect_ms;
+    const std::vector<Segment2> lines = SegmentsOf(frame.low_level.lines());
+    const std::string stem = job.path.stem().string();
+    if (options.out_dir) {
+      ResultHeader header{job.path.filename().string(), summary.width, summary.height,
+                          options.budget_ms, frame.detect_ms};
+      const Status s = WriteJson(*options.out_dir / (stem + ".json"),
+                                 ResultJson(header, lines, SummaryJson(summary)));
+      if (!s.ok()) return fail(job.path, s.message());
+    }
+    if (options.overlay_dir) {
+      const Status s = WriteOverlay(*options.overlay_dir / (stem + ".png"), frame.image, lines);
+      if (!s.ok()) return fail(job.path, s.message());
+    }
+    if (!options.quiet) {
+      std::fprintf(stderr, "[%zu/%zu] %s: %u edge segments, %u lines, %.2f ms\n",
+                   done, jobs.size(), job.path.string().c_str(), summary.segments, summary.lines,
+                   frame.detect_ms);
+    }
+  };
+  processor.Run(jobs.size(), load, sink);
+  if (!options.quiet) {
+    const std::size_t ok = jobs.size() - static_cast<std::size_t>(failures);
+    std::fprintf(stderr, "gestalt: %zu of %zu images processed (%d failed), mean %.2f ms/image, "
+                 "%d thread%s\n", ok, jobs.size(), failures, ok ? total_ms / static_cast<double>(ok) : 0.0,
+                 processor.threads(), processor.threads() == 1 ? "" : "s");
+  }
+  return failures == 0 ? 0 : 1;
+}
+
+}  // namespace gestalt

@@ -1,0 +1,30 @@
+// `gestalt detect`: run the detector over image files and folders, writing one JSON result
+// (shared/eval/README.md format) and optionally one overlay PNG per image.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipeline/image_io.h"
+#include "pipeline/stream.h"
+
+namespace gestalt {
+
+struct DetectOptions {
+  std::vector<std::string> inputs;       // image files or folders (not recursive)
+  std::optional<std::filesystem::path> out_dir;      // DIR/<stem>.json
+  std::optional<std::filesystem::path> overlay_dir;  // DIR/<stem>.png
+  int threads = 0;                       // 0: all hardware threads
+  std::optional<double> budget_ms;       // accepted; used once grouping exists
+  bool quiet = false;                    // no per-image progress lines
+  ImageLimits limits;
+  StreamOptions stream;
+};
+
+// Runs the command; returns the process exit status: 0 if every input was processed, 1 if
+// any input failed (each failure is one line on stderr naming the file and the problem).
+int RunDetect(const DetectOptions& options);
+
+}  // namespace gestalt
