@@ -1,18 +1,25 @@
 #include "kernels/edges.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 
 namespace gestalt {
 namespace {
 
-// Per-pixel linking states.
+// Per-pixel linking states. Non-maximum suppression writes kNone / kMaximum; linking first
+// sorts the maxima by the hysteresis thresholds into kWeak / kStrong, then marks progress.
+// A pixel is available to a chain while (state & kAvailableMask) != 0.
 enum EdgelState : uint8_t {
-  kNone = 0,     // not a maximum (or below the magnitude floor)
-  kMaximum = 1,  // suppressed maximum, not yet linked
-  kVisited = 2,  // taken by a chain
-  kQueued = 3,   // maximum next to a chain, waiting to start a chain of its own
+  kNone = 0,     // not a maximum, or a maximum below the low threshold
+  kMaximum = 1,  // suppressed maximum (before linking)
+  kWeak = 1,     // maximum in [low, high): joins chains, never seeds one
+  kQueued = 2,   // maximum next to a chain, waiting to start a chain of its own
+  kStrong = 3,   // maximum >= high: seeds a chain
+  kVisited = 4,  // taken by a chain
 };
+constexpr uint8_t kAvailableMask = 3;
 
 // tan(22.5 deg) x 1024: splits gradient directions into horizontal, vertical and diagonal
 // sectors for non-maximum suppression (the classical Canny sectors).
@@ -32,6 +39,19 @@ inline Offset GradientSector(int32_t gx, int32_t gy) {
   return (gx > 0) == (gy > 0) ? Offset{1, 1} : Offset{-1, 1};
 }
 
+// Vertical 5-tap passes of one row: smoothing into vs, derivative into vd. A function of its
+// own so that the restrict qualifiers let the compiler vectorise without alias checks.
+void VerticalPass(const uint8_t* __restrict r0, const uint8_t* __restrict r1,
+                  const uint8_t* __restrict r2, const uint8_t* __restrict r3,
+                  const uint8_t* __restrict r4, int16_t* __restrict vs, int16_t* __restrict vd,
+                  int w) {
+  for (int x = 0; x < w; ++x) {
+    const int a = r0[x], b = r1[x], c = r2[x], d = r3[x], e = r4[x];
+    vs[x] = static_cast<int16_t>(a + 4 * b + 6 * c + 4 * d + e);
+    vd[x] = static_cast<int16_t>(-a - 2 * b + 2 * d + e);
+  }
+}
+
 }  // namespace
 
 void EdgeScratch::Reserve(int w, int h) {
@@ -43,7 +63,7 @@ void EdgeScratch::Reserve(int w, int h) {
   gy.resize(n);
   mag.resize(n);
   state.resize(n);
-  stack.reserve(n);
+  stack.resize(n);
   walk.reserve(n);
 }
 
@@ -71,8 +91,8 @@ void ComputeGradientRows(ImageView<const uint8_t> gray, RowRange rows, EdgeScrat
   const int h = gray.height;
   GESTALT_CHECK(scratch.width == w && scratch.height == h);
   GESTALT_CHECK(row_tmp.size() >= 2 * static_cast<std::size_t>(w));
-  int16_t* vs = row_tmp.data();
-  int16_t* vd = row_tmp.data() + w;
+  int16_t* __restrict vs = row_tmp.data();
+  int16_t* __restrict vd = row_tmp.data() + w;
   for (int y = rows.begin; y < rows.end; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     int16_t* out_x = scratch.gx.data() + base;
@@ -89,11 +109,7 @@ void ComputeGradientRows(ImageView<const uint8_t> gray, RowRange rows, EdgeScrat
     const uint8_t* r2 = gray.Row(y);
     const uint8_t* r3 = gray.Row(y + 1);
     const uint8_t* r4 = gray.Row(y + 2);
-    for (int x = 0; x < w; ++x) {
-      const int a = r0[x], b = r1[x], c = r2[x], d = r3[x], e = r4[x];
-      vs[x] = static_cast<int16_t>(a + 4 * b + 6 * c + 4 * d + e);
-      vd[x] = static_cast<int16_t>(-a - 2 * b + 2 * d + e);
-    }
+    VerticalPass(r0, r1, r2, r3, r4, vs, vd, w);
     for (int x = 0; x < kGradientBorder; ++x) {
       out_x[x] = out_y[x] = 0;
       out_m[x] = 0;
@@ -115,30 +131,49 @@ MaximaStats SuppressNonMaximaRows(RowRange rows, const EdgeOptions& options,
                                   EdgeScratch& scratch) {
   const int w = scratch.width;
   const int h = scratch.height;
-  const auto floor_mag = static_cast<uint16_t>(
+  const int32_t floor_mag = static_cast<int32_t>(
       std::max(1.0f, options.min_magnitude_grey * kGradientScale));
   MaximaStats stats;
   for (int y = rows.begin; y < rows.end; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
-    uint8_t* st = scratch.state.data() + base;
+    uint8_t* __restrict st = scratch.state.data() + base;
     std::fill(st, st + w, uint8_t{kNone});
     if (y < kGradientBorder || y >= h - kGradientBorder) continue;
-    const uint16_t* m = scratch.mag.data() + base;
-    const int16_t* gx = scratch.gx.data() + base;
-    const int16_t* gy = scratch.gy.data() + base;
+    const uint16_t* __restrict m = scratch.mag.data() + base;
+    const uint16_t* __restrict up = m - w;
+    const uint16_t* __restrict dn = m + w;
+    const int16_t* __restrict gxr = scratch.gx.data() + base;
+    const int16_t* __restrict gyr = scratch.gy.data() + base;
+    // Branch-free so that the compiler vectorises it: all four candidate neighbour pairs are
+    // read and the sector selects one. Row sums fit in 32 bits (width <= 32768, |g| < 2^16).
+    uint32_t row_sum = 0;
+    uint32_t row_count = 0;
     for (int x = kGradientBorder; x < w - kGradientBorder; ++x) {
-      const uint16_t m0 = m[x];
-      if (m0 < floor_mag) continue;
-      const Offset o = GradientSector(gx[x], gy[x]);
-      const std::ptrdiff_t step = static_cast<std::ptrdiff_t>(o.dy) * w + o.dx;
+      const int32_t gx = gxr[x];
+      const int32_t gy = gyr[x];
+      const int32_t m0 = m[x];
+      const int32_t ax = std::abs(gx);
+      const int32_t ay = std::abs(gy);
+      // Every neighbour is loaded unconditionally; selects pick the pair of the sector.
+      const int32_t ml = m[x - 1], mr = m[x + 1];
+      const int32_t ul = up[x - 1], uc = up[x], ur = up[x + 1];
+      const int32_t dl = dn[x - 1], dc = dn[x], dr = dn[x + 1];
+      const bool horizontal = ay * 1024 <= ax * kTan22_5Q10;
+      const bool vertical = ax * 1024 <= ay * kTan22_5Q10;
+      const bool same_sign = (gx ^ gy) >= 0;
+      const int32_t ad = same_sign ? ul : ur;
+      const int32_t bd = same_sign ? dr : dl;
+      const int32_t a = horizontal ? ml : (vertical ? uc : ad);
+      const int32_t b = horizontal ? mr : (vertical ? dc : bd);
       // Strict on one side, non-strict on the other: a plateau of two equal pixels (an
       // ideal step between pixel centres) keeps exactly one of them.
-      if (m0 > m[x - step] && m0 >= m[x + step]) {
-        st[x] = kMaximum;
-        stats.sum += m0;
-        ++stats.count;
-      }
+      const bool is_max = (m0 >= floor_mag) & (m0 > a) & (m0 >= b);
+      st[x] = static_cast<uint8_t>(is_max);
+      row_sum += is_max ? static_cast<uint32_t>(m0) : 0u;
+      row_count += is_max ? 1u : 0u;
     }
+    stats.sum += row_sum;
+    stats.count += row_count;
   }
   return stats;
 }
@@ -165,61 +200,97 @@ constexpr float kInvSqrt2 = 0.70710678f;
 constexpr float kNeighbourUx[8] = {1, kInvSqrt2, 0, -kInvSqrt2, -1, -kInvSqrt2, 0, kInvSqrt2};
 constexpr float kNeighbourUy[8] = {0, kInvSqrt2, 1, kInvSqrt2, 0, -kInvSqrt2, -1, -kInvSqrt2};
 
-// A step may turn by at most ~95 degrees from the local edge tangent: sharper turns belong to
-// another edge (a branch), which then starts a chain of its own.
-constexpr float kMinStepAlignment = -0.1f;
+
+// Sorts the maxima of one row by the thresholds (vectorised; no branches).
+void ClassifyRow(const uint16_t* __restrict mag, uint8_t* __restrict state, int n, uint16_t low,
+                 uint16_t high) {
+  for (int x = 0; x < n; ++x) {
+    const uint8_t is_max = state[x] == kMaximum;
+    const uint8_t weak = is_max & static_cast<uint8_t>(mag[x] >= low);
+    const uint8_t strong = is_max & static_cast<uint8_t>(mag[x] >= high);
+    state[x] = static_cast<uint8_t>(weak | (strong << 1));  // kNone, kWeak or kStrong
+  }
+}
+
+// Bit 7 of each byte of the result is set where the byte of `word` equals `value`.
+inline uint64_t BytesEqual(uint64_t word, uint8_t value) {
+  constexpr uint64_t kOnes = 0x0101010101010101ull;
+  constexpr uint64_t kLows = 0x7F7F7F7F7F7F7F7Full;
+  const uint64_t t = word ^ (kOnes * value);  // zero bytes where word == value
+  // Exact zero-byte test (no carries between bytes): bit 7 set iff the byte of t is 0.
+  return ~(((t & kLows) + kLows) | t | kLows);
+}
 
 class Linker {
  public:
   Linker(HysteresisThresholds t, const EdgeOptions& options, EdgeScratch& s, EdgelChains& out)
-      : low_(t.low), high_(t.high), min_chain_(options.min_chain_edgels), s_(s), out_(out) {
+      : min_chain_(options.min_chain_edgels),
+        inv_width_(1.0 / std::max(1, s.width)),
+        thresholds_(t),
+        s_(s),
+        out_(out),
+        stack_(s.stack.data()) {
     for (int k = 0; k < 8; ++k) {
-      offset_[k] = static_cast<std::ptrdiff_t>(kNeighbourDy[k]) * s.width + kNeighbourDx[k];
+      offset_[k] = kNeighbourDy[k] * s.width + kNeighbourDx[k];
     }
   }
 
   void Run() {
-    const int w = s_.width;
-    const int h = s_.height;
-    for (int y = kGradientBorder; y < h - kGradientBorder; ++y) {
-      for (int x = kGradientBorder; x < w - kGradientBorder; ++x) {
-        const int32_t i = y * w + x;
-        if (s_.state[i] != kMaximum || s_.mag[i] < high_) continue;
-        TraceFrom(i);
-        // Maxima connected to the chains just traced (hysteresis) start chains of their own.
-        while (!s_.stack.empty()) {
-          const int32_t j = s_.stack.back();
-          s_.stack.pop_back();
-          if (s_.state[j] == kQueued) TraceFrom(j);
-        }
+    const std::size_t n = s_.state.size();
+    for (std::size_t row = 0; row < n; row += static_cast<std::size_t>(s_.width)) {
+      ClassifyRow(s_.mag.data() + row, s_.state.data() + row, s_.width, thresholds_.low,
+                  thresholds_.high);
+    }
+    // Seeds in raster order, found eight states at a time.
+    const uint8_t* st = s_.state.data();
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      uint64_t word;
+      std::memcpy(&word, st + i, 8);
+      for (uint64_t hits = BytesEqual(word, kStrong); hits != 0; hits &= hits - 1) {
+        const std::size_t p = i + static_cast<std::size_t>(std::countr_zero(hits) >> 3);
+        // An earlier chain of this word may have taken or queued the pixel meanwhile.
+        if (st[p] == kStrong) TraceConnected(static_cast<int32_t>(p));
       }
+    }
+    for (; i < n; ++i) {
+      if (st[i] == kStrong) TraceConnected(static_cast<int32_t>(i));
     }
   }
 
  private:
-  bool Available(int32_t i) const {
-    const uint8_t st = s_.state[i];
-    return (st == kMaximum || st == kQueued) && s_.mag[i] >= low_;
+  // The chain through `seed`, then (hysteresis) chains from every maximum it touches.
+  void TraceConnected(int32_t seed) {
+    TraceFrom(seed);
+    while (stack_size_ > 0) {
+      const int32_t j = stack_[--stack_size_];
+      if (s_.state[j] == kQueued) TraceFrom(j);
+    }
   }
 
-  // Tangent of the edge at pixel i (perpendicular to the gradient), unit length.
+  // Tangent of the edge at pixel i (perpendicular to the gradient). Not normalised: only the
+  // sign and the argmax of dot products with it are used.
   void Tangent(int32_t i, float& tx, float& ty) const {
-    const float gx = s_.gx[i];
-    const float gy = s_.gy[i];
-    const float inv = 1.0f / std::max(1.0f, std::sqrt(gx * gx + gy * gy));
-    tx = -gy * inv;
-    ty = gx * inv;
+    tx = -static_cast<float>(s_.gy[i]);
+    ty = static_cast<float>(s_.gx[i]);
   }
 
-  // Walks from `start` along (tx, ty), appending the pixels to s_.walk.
+  // Walks from `start` along (tx, ty), appending the pixels to s_.walk. Every available
+  // neighbour of a chain pixel is queued as it is seen (hysteresis: it is connected to a
+  // strong edgel); one the walk then takes is no longer "queued" and is skipped later.
   void Walk(int32_t start, float tx, float ty) {
     int32_t cur = start;
     for (;;) {
       int best = -1;
-      float best_score = kMinStepAlignment;
+      float best_score = 0.0f;  // a step must go forwards (< 90 degrees from the tangent)
       for (int k = 0; k < 8; ++k) {
-        const int32_t n = cur + static_cast<int32_t>(offset_[k]);
-        if (!Available(n)) continue;
+        const int32_t q = cur + offset_[k];
+        const uint8_t sq = s_.state[q];
+        if ((sq & kAvailableMask) == 0) continue;
+        if (sq != kQueued) {
+          s_.state[q] = kQueued;
+          stack_[stack_size_++] = q;
+        }
         const float score = kNeighbourUx[k] * tx + kNeighbourUy[k] * ty;
         if (score > best_score) {
           best_score = score;
@@ -227,7 +298,7 @@ class Linker {
         }
       }
       if (best < 0) return;
-      cur += static_cast<int32_t>(offset_[best]);
+      cur += offset_[best];
       s_.state[cur] = kVisited;
       s_.walk.push_back(cur);
       // Orient the new pixel's tangent like the step just taken.
@@ -251,16 +322,6 @@ class Linker {
     std::reverse(s_.walk.begin(), s_.walk.end());
     s_.walk.push_back(seed);
     Walk(seed, tx, ty);
-    // Hysteresis: every available maximum touching this chain is connected to a strong edgel.
-    for (const int32_t p : s_.walk) {
-      for (int k = 0; k < 8; ++k) {
-        const int32_t n = p + static_cast<int32_t>(offset_[k]);
-        if (s_.state[n] == kMaximum && s_.mag[n] >= low_) {
-          s_.state[n] = kQueued;
-          s_.stack.push_back(n);
-        }
-      }
-    }
     if (static_cast<int>(s_.walk.size()) < min_chain_) return;
     for (const int32_t p : s_.walk) EmitEdgel(p);
     out_.chain_end.push_back(static_cast<uint32_t>(out_.x.size()));
@@ -271,23 +332,37 @@ class Linker {
   void EmitEdgel(int32_t p) {
     const int w = s_.width;
     const Offset o = GradientSector(s_.gx[p], s_.gy[p]);
-    const std::ptrdiff_t step = static_cast<std::ptrdiff_t>(o.dy) * w + o.dx;
+    const int32_t step = o.dy * w + o.dx;
     const float ma = s_.mag[p - step];
     const float m0 = s_.mag[p];
     const float mb = s_.mag[p + step];
     const float denom = ma - 2.0f * m0 + mb;
     float delta = denom < 0.0f ? 0.5f * (ma - mb) / denom : 0.0f;
     delta = std::clamp(delta, -0.5f, 0.5f);
-    out_.x.push_back(static_cast<float>(p % w) + delta * static_cast<float>(o.dx));
-    out_.y.push_back(static_cast<float>(p / w) + delta * static_cast<float>(o.dy));
+    // Row and column without an integer division (exact for images of < 2^31 pixels).
+    int32_t y = static_cast<int32_t>(static_cast<double>(p) * inv_width_);
+    int32_t x = p - y * w;
+    if (x < 0) {
+      --y;
+      x += w;
+    } else if (x >= w) {
+      ++y;
+      x -= w;
+    }
+    out_.x.push_back(static_cast<float>(x) + delta * static_cast<float>(o.dx));
+    out_.y.push_back(static_cast<float>(y) + delta * static_cast<float>(o.dy));
   }
 
-  uint16_t low_;
-  uint16_t high_;
   int min_chain_;
-  std::ptrdiff_t offset_[8];
+  double inv_width_;
+  HysteresisThresholds thresholds_;
+  int32_t offset_[8];
   EdgeScratch& s_;
   EdgelChains& out_;
+  // Work list of queued pixels. Each pixel is queued at most once, so width x height entries
+  // (EdgeScratch::stack's size) always suffice.
+  int32_t* stack_;
+  std::size_t stack_size_ = 0;
 };
 
 }  // namespace
@@ -295,7 +370,6 @@ class Linker {
 void LinkEdges(HysteresisThresholds thresholds, const EdgeOptions& options, EdgeScratch& scratch,
                EdgelChains& chains) {
   chains.Clear();
-  scratch.stack.clear();
   Linker(thresholds, options, scratch, chains).Run();
 }
 

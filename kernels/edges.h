@@ -52,7 +52,7 @@ struct EdgeScratch {
   std::vector<int16_t> gy;       // d/dy
   std::vector<uint16_t> mag;     // rounded |g|
   std::vector<uint8_t> state;    // per pixel: see EdgelState in edges.cc
-  std::vector<int32_t> stack;    // linking work list (pixel indices)
+  std::vector<int32_t> stack;    // linking work list (pixel indices), width x height
   std::vector<int32_t> walk;     // one walk direction of the current chain (pixel indices)
   void Reserve(int w, int h);
 };
