@@ -5,6 +5,9 @@
 #include <span>
 
 namespace gestalt {
+namespace {
+constexpr float kSqrt2 = 1.41421356f;
+}  // namespace
 
 Status LowLevelOptions::Validate() const {
   if (!(edges.high_factor > 0)) return InvalidArgument("edges.high_factor must be > 0");
@@ -80,8 +83,12 @@ void LowLevelFrame::SplitChainChunk(const LowLevelOptions& options, int chunk) {
   const uint32_t begin = static_cast<uint32_t>(chunk) * kChainsPerChunk;
   const uint32_t end = std::min(segments_.Size(), begin + kChainsPerChunk);
   std::span<uint8_t> breaks(breaks_);
+  const float min_length = options.lines.min_length_px;
   for (uint32_t s = begin; s < end; ++s) {
     const SegmentId id(s);
+    // Edgels are 8-connected, at most sqrt(2) px apart: a chain too short to hold one line
+    // of min_length_px is not split (CollectPieces skips it).
+    if (static_cast<float>(segments_.EdgelCount(id) - 1) * kSqrt2 < min_length) continue;
     SplitChain(segments_.x(id), segments_.y(id), options.lines.split_tolerance_px,
                breaks.subspan(segments_.Begin(id), segments_.EdgelCount(id)));
   }
@@ -90,13 +97,23 @@ void LowLevelFrame::SplitChainChunk(const LowLevelOptions& options, int chunk) {
 void LowLevelFrame::CollectPieces(const LowLevelOptions& options) {
   lines_.Clear();
   const uint32_t min_edgels = static_cast<uint32_t>(options.lines.min_edgels);
+  const float min_length = options.lines.min_length_px;
+  const float min_length2 = min_length * min_length;
+  const auto xs = segments_.x();
+  const auto ys = segments_.y();
   for (uint32_t s = 0; s < segments_.Size(); ++s) {
     const SegmentId id(s);
+    if (static_cast<float>(segments_.EdgelCount(id) - 1) * kSqrt2 < min_length) continue;
     const uint32_t end = segments_.End(id);
     uint32_t first = segments_.Begin(id);
     for (uint32_t i = first + 1; i < end; ++i) {
       if (!breaks_[i]) continue;
-      if (i - first + 1 >= min_edgels) lines_.Append(id, first, i);
+      // The fitted line is the projection of the piece's end edgels, never longer than their
+      // chord: a piece whose chord is below min_length_px cannot give a line.
+      const float dx = xs[i] - xs[first], dy = ys[i] - ys[first];
+      if (i - first + 1 >= min_edgels && dx * dx + dy * dy >= min_length2) {
+        lines_.Append(id, first, i);
+      }
       first = i;
     }
   }

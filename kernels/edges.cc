@@ -31,17 +31,29 @@ struct Offset {
   int dy;
 };
 
+// Branch-free (selects): the sector of an edgel's gradient is unpredictable along a chain.
+// Must agree with the sector choice in SuppressRow.
 inline Offset GradientSector(int32_t gx, int32_t gy) {
-  const int32_t ax = gx < 0 ? -gx : gx;
-  const int32_t ay = gy < 0 ? -gy : gy;
-  if (ay * 1024 <= ax * kTan22_5Q10) return {1, 0};
-  if (ax * 1024 <= ay * kTan22_5Q10) return {0, 1};
-  return (gx > 0) == (gy > 0) ? Offset{1, 1} : Offset{-1, 1};
+  const int32_t ax = std::abs(gx);
+  const int32_t ay = std::abs(gy);
+  const bool horizontal = ay * 1024 <= ax * kTan22_5Q10;
+  const bool vertical = ax * 1024 <= ay * kTan22_5Q10;
+  const int diagonal_dx = (gx ^ gy) >= 0 ? 1 : -1;
+  return {horizontal ? 1 : (vertical ? 0 : diagonal_dx), horizontal ? 0 : 1};
 }
 
-// Vertical 5-tap passes of one row: smoothing into vs, derivative into vd. A function of its
-// own so that the restrict qualifiers let the compiler vectorise without alias checks.
-void VerticalPass(const uint8_t* __restrict r0, const uint8_t* __restrict r1,
+// The row loops below are written branch-free so that the compiler vectorises them; each is a
+// function of its own so that restrict qualifiers spare alias checks, and is compiled twice
+// (AVX2 and the baseline ISA, picked at load time) since the build targets baseline x86-64.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#define GESTALT_ROW_KERNEL __attribute__((target_clones("avx2", "default")))
+#else
+#define GESTALT_ROW_KERNEL
+#endif
+
+// Vertical 5-tap passes of one row: smoothing into vs, derivative into vd.
+GESTALT_ROW_KERNEL void VerticalPass(const uint8_t* __restrict r0, const uint8_t* __restrict r1,
                   const uint8_t* __restrict r2, const uint8_t* __restrict r3,
                   const uint8_t* __restrict r4, int16_t* __restrict vs, int16_t* __restrict vd,
                   int w) {
@@ -50,6 +62,56 @@ void VerticalPass(const uint8_t* __restrict r0, const uint8_t* __restrict r1,
     vs[x] = static_cast<int16_t>(a + 4 * b + 6 * c + 4 * d + e);
     vd[x] = static_cast<int16_t>(-a - 2 * b + 2 * d + e);
   }
+}
+
+// Horizontal passes: gx = derivative of vs, gy = smoothing of vd, and the magnitude.
+GESTALT_ROW_KERNEL void HorizontalPass(const int16_t* __restrict vs, const int16_t* __restrict vd,
+                                       int16_t* __restrict out_x, int16_t* __restrict out_y,
+                                       uint16_t* __restrict out_m, int w) {
+  for (int x = kGradientBorder; x < w - kGradientBorder; ++x) {
+    const int gx = -vs[x - 2] - 2 * vs[x - 1] + 2 * vs[x + 1] + vs[x + 2];
+    const int gy = vd[x - 2] + 4 * vd[x - 1] + 6 * vd[x] + 4 * vd[x + 1] + vd[x + 2];
+    out_x[x] = static_cast<int16_t>(gx);
+    out_y[x] = static_cast<int16_t>(gy);
+    out_m[x] = static_cast<uint16_t>(std::sqrt(static_cast<float>(gx * gx + gy * gy)) + 0.5f);
+  }
+}
+
+// Non-maximum suppression of one row (m points at the row; the rows above and below are
+// read too). Row sums fit in 32 bits (width <= 32768, |g| < 2^16).
+GESTALT_ROW_KERNEL void SuppressRow(const uint16_t* __restrict m, const int16_t* __restrict gxr,
+                                    const int16_t* __restrict gyr, int w, int32_t floor_mag,
+                                    uint8_t* __restrict st, uint32_t& sum, uint32_t& count) {
+  const uint16_t* up = m - w;
+  const uint16_t* dn = m + w;
+  uint32_t row_sum = 0;
+  uint32_t row_count = 0;
+  for (int x = kGradientBorder; x < w - kGradientBorder; ++x) {
+    const int32_t gx = gxr[x];
+    const int32_t gy = gyr[x];
+    const int32_t m0 = m[x];
+    const int32_t ax = std::abs(gx);
+    const int32_t ay = std::abs(gy);
+    // Every neighbour is loaded unconditionally; selects pick the pair of the sector.
+    const int32_t ml = m[x - 1], mr = m[x + 1];
+    const int32_t ul = up[x - 1], uc = up[x], ur = up[x + 1];
+    const int32_t dl = dn[x - 1], dc = dn[x], dr = dn[x + 1];
+    const bool horizontal = ay * 1024 <= ax * kTan22_5Q10;
+    const bool vertical = ax * 1024 <= ay * kTan22_5Q10;
+    const bool same_sign = (gx ^ gy) >= 0;
+    const int32_t ad = same_sign ? ul : ur;
+    const int32_t bd = same_sign ? dr : dl;
+    const int32_t a = horizontal ? ml : (vertical ? uc : ad);
+    const int32_t b = horizontal ? mr : (vertical ? dc : bd);
+    // Strict on one side, non-strict on the other: a plateau of two equal pixels (an ideal
+    // step between pixel centres) keeps exactly one of them.
+    const bool is_max = (m0 >= floor_mag) & (m0 > a) & (m0 >= b);
+    st[x] = static_cast<uint8_t>(is_max);
+    row_sum += is_max ? static_cast<uint32_t>(m0) : 0u;
+    row_count += is_max ? 1u : 0u;
+  }
+  sum = row_sum;
+  count = row_count;
 }
 
 }  // namespace
@@ -116,14 +178,7 @@ void ComputeGradientRows(ImageView<const uint8_t> gray, RowRange rows, EdgeScrat
       out_x[w - 1 - x] = out_y[w - 1 - x] = 0;
       out_m[w - 1 - x] = 0;
     }
-    for (int x = kGradientBorder; x < w - kGradientBorder; ++x) {
-      const int gx = -vs[x - 2] - 2 * vs[x - 1] + 2 * vs[x + 1] + vs[x + 2];
-      const int gy = vd[x - 2] + 4 * vd[x - 1] + 6 * vd[x] + 4 * vd[x + 1] + vd[x + 2];
-      out_x[x] = static_cast<int16_t>(gx);
-      out_y[x] = static_cast<int16_t>(gy);
-      out_m[x] = static_cast<uint16_t>(
-          std::sqrt(static_cast<float>(gx * gx + gy * gy)) + 0.5f);
-    }
+    HorizontalPass(vs, vd, out_x, out_y, out_m, w);
   }
 }
 
@@ -136,42 +191,15 @@ MaximaStats SuppressNonMaximaRows(RowRange rows, const EdgeOptions& options,
   MaximaStats stats;
   for (int y = rows.begin; y < rows.end; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
-    uint8_t* __restrict st = scratch.state.data() + base;
+    uint8_t* st = scratch.state.data() + base;
     std::fill(st, st + w, uint8_t{kNone});
     if (y < kGradientBorder || y >= h - kGradientBorder) continue;
-    const uint16_t* __restrict m = scratch.mag.data() + base;
-    const uint16_t* __restrict up = m - w;
-    const uint16_t* __restrict dn = m + w;
-    const int16_t* __restrict gxr = scratch.gx.data() + base;
-    const int16_t* __restrict gyr = scratch.gy.data() + base;
-    // Branch-free so that the compiler vectorises it: all four candidate neighbour pairs are
-    // read and the sector selects one. Row sums fit in 32 bits (width <= 32768, |g| < 2^16).
+    const uint16_t* m = scratch.mag.data() + base;
+    const int16_t* gxr = scratch.gx.data() + base;
+    const int16_t* gyr = scratch.gy.data() + base;
     uint32_t row_sum = 0;
     uint32_t row_count = 0;
-    for (int x = kGradientBorder; x < w - kGradientBorder; ++x) {
-      const int32_t gx = gxr[x];
-      const int32_t gy = gyr[x];
-      const int32_t m0 = m[x];
-      const int32_t ax = std::abs(gx);
-      const int32_t ay = std::abs(gy);
-      // Every neighbour is loaded unconditionally; selects pick the pair of the sector.
-      const int32_t ml = m[x - 1], mr = m[x + 1];
-      const int32_t ul = up[x - 1], uc = up[x], ur = up[x + 1];
-      const int32_t dl = dn[x - 1], dc = dn[x], dr = dn[x + 1];
-      const bool horizontal = ay * 1024 <= ax * kTan22_5Q10;
-      const bool vertical = ax * 1024 <= ay * kTan22_5Q10;
-      const bool same_sign = (gx ^ gy) >= 0;
-      const int32_t ad = same_sign ? ul : ur;
-      const int32_t bd = same_sign ? dr : dl;
-      const int32_t a = horizontal ? ml : (vertical ? uc : ad);
-      const int32_t b = horizontal ? mr : (vertical ? dc : bd);
-      // Strict on one side, non-strict on the other: a plateau of two equal pixels (an
-      // ideal step between pixel centres) keeps exactly one of them.
-      const bool is_max = (m0 >= floor_mag) & (m0 > a) & (m0 >= b);
-      st[x] = static_cast<uint8_t>(is_max);
-      row_sum += is_max ? static_cast<uint32_t>(m0) : 0u;
-      row_count += is_max ? 1u : 0u;
-    }
+    SuppressRow(m, gxr, gyr, w, floor_mag, st, row_sum, row_count);
     stats.sum += row_sum;
     stats.count += row_count;
   }

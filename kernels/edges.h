@@ -30,10 +30,12 @@ inline constexpr int kGradientScale = 48;
 
 struct EdgeOptions {
   // High hysteresis threshold = high_factor x mean magnitude of the non-maximum-suppressed
-  // pixels (reference 2.1 uses 1.0). Tuned on the York Urban train split (docs/RESULTS.md).
-  float high_factor = 1.0f;
-  // Low threshold = low_ratio x high (reference 2.1: high / 10).
-  float low_ratio = 0.1f;
+  // pixels. Reference 2.1 uses 1.0; 0.7 recovers fainter straight edges (recall +3 points on
+  // the York Urban train split at equal precision; sweep in docs/RESULTS.md).
+  float high_factor = 0.7f;
+  // Low threshold = low_ratio x high. Reference 2.1 uses 1/10; with the lower high threshold,
+  // 1/2 keeps chains from wandering into texture (York Urban: precision +2 points).
+  float low_ratio = 0.5f;
   // Floor for the high threshold, as a step contrast in grey levels: keeps flat or nearly flat images
   // from turning sensor and JPEG noise into edges (LSD's quantisation-noise bound is ~5.2).
   float min_high_grey = 4.0f;
