@@ -200,6 +200,11 @@ MaximaStats SuppressNonMaximaRows(RowRange rows, const EdgeOptions& options,
     uint32_t row_sum = 0;
     uint32_t row_count = 0;
     SuppressRow(m, gxr, gyr, w, floor_mag, st, row_sum, row_count);
+    if (y % kNoiseSampleStep == 0) {
+      for (int x = kGradientBorder; x < w - kGradientBorder; x += kNoiseSampleStep) {
+        ++stats.histogram[std::min(m[x] / kNoiseBinWidth, kNoiseBins - 1)];
+      }
+    }
     stats.sum += row_sum;
     stats.count += row_count;
   }
@@ -209,8 +214,24 @@ MaximaStats SuppressNonMaximaRows(RowRange rows, const EdgeOptions& options,
 HysteresisThresholds ComputeThresholds(const MaximaStats& stats, const EdgeOptions& options) {
   const double mean =
       stats.count == 0 ? 0.0 : static_cast<double>(stats.sum) / static_cast<double>(stats.count);
-  const double high = std::max(static_cast<double>(options.high_factor) * mean,
-                               static_cast<double>(options.min_high_grey) * kGradientScale);
+  // Lower quartile of the sampled magnitudes (bin centre) -> noise sigma of one gradient
+  // component. The lower quartile, not the median: in a photograph, a quarter of the pixels
+  // is usually flat (sky, walls, floor), while texture inflates the median.
+  uint64_t samples = 0;
+  for (const uint32_t c : stats.histogram) samples += c;
+  double noise_sigma = 0.0;
+  if (samples > 0) {
+    uint64_t below = 0;
+    int bin = 0;
+    while (bin < kNoiseBins - 1 && 4 * (below + stats.histogram[bin]) < samples) {
+      below += stats.histogram[bin++];
+    }
+    constexpr double kRayleighQuartile = 0.7585276164409185;  // sqrt(-2 ln(3/4))
+    noise_sigma = (bin + 0.5) * kNoiseBinWidth / kRayleighQuartile;
+  }
+  const double high = std::max({static_cast<double>(options.high_factor) * mean,
+                                static_cast<double>(options.min_high_grey) * kGradientScale,
+                                static_cast<double>(options.noise_sigmas) * noise_sigma});
   const double low = std::max(static_cast<double>(options.low_ratio) * high,
                               static_cast<double>(options.min_magnitude_grey) * kGradientScale);
   HysteresisThresholds t;

@@ -12,6 +12,7 @@
 // building a pixel graph.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -39,6 +40,12 @@ struct EdgeOptions {
   // Floor for the high threshold, as a step contrast in grey levels: keeps flat or nearly flat images
   // from turning sensor and JPEG noise into edges (LSD's quantisation-noise bound is ~5.2).
   float min_high_grey = 4.0f;
+  // Floor for the high threshold in units of the gradient noise sigma, estimated from the
+  // lower quartile of the magnitudes (the Rayleigh quartile is 0.759 sigma). Pure Gaussian
+  // noise exceeds 5 sigma with probability exp(-12.5) ~ 4e-6 per pixel, so a flat noisy image
+  // gets almost no seeds: without this floor the mean-of-maxima rule turns noise into edges
+  // (a 1280x960 image of sigma 3 noise: 637 lines; with it: 0). Costs nothing on York Urban.
+  float noise_sigmas = 5.0f;
   // Floor for any suppressed maximum to count at all, as a step contrast in grey levels (one
   // grey level is the quantisation step of 8-bit input).
   float min_magnitude_grey = 1.0f;
@@ -59,13 +66,25 @@ struct EdgeScratch {
   void Reserve(int w, int h);
 };
 
-// Sum and count of the suppressed maxima of one band (integers: order-independent sums).
+// Histogram of the gradient magnitude of a sample of pixels, for the noise estimate:
+// kNoiseBinWidth magnitude units (1/3 grey level of step contrast) per bin; larger values
+// fall into the last bin (the median of a natural image's magnitudes is far below it).
+inline constexpr int kNoiseBins = 512;
+inline constexpr int kNoiseBinWidth = 16;
+// Every kNoiseSampleStep-th pixel of every kNoiseSampleStep-th row is sampled (1/16 of the
+// image: tens of thousands of samples at VGA, at negligible cost).
+inline constexpr int kNoiseSampleStep = 4;
+
+// Statistics of one band: sum and count of the suppressed maxima and the magnitude sample
+// histogram. Integers only, so pooling bands in any order gives the same result.
 struct MaximaStats {
   uint64_t sum = 0;
   uint64_t count = 0;
+  std::array<uint32_t, kNoiseBins> histogram{};
   void Add(const MaximaStats& o) {
     sum += o.sum;
     count += o.count;
+    for (int i = 0; i < kNoiseBins; ++i) histogram[i] += o.histogram[i];
   }
 };
 
