@@ -1,1 +1,29 @@
+# Benchmarks mirroring the library layers (Google Benchmark) and the peer line-detector runner.
+# Run from the build folder, e.g. `bench/kernels_edges_benchmark --benchmark_min_time=0.05`;
+# bench/run_line_comparison.sh scores gestalt against LSD, EDLines and FastLineDetector.
 
+# FastLineDetector and EdgeDrawing live in opencv_contrib's ximgproc.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs ximgproc)
+
+# Benchmark inputs: seeded synthetic scenes and, when present, real photographs.
+gestalt_add_library(bench_inputs
+  SOURCES support/bench_inputs.cc
+  DEPS gestalt::kernels opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
+target_compile_definitions(gestalt_bench_inputs
+  PRIVATE GESTALT_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+gestalt_add_benchmark(kernels edges_benchmark
+  SOURCES kernels/edges_benchmark.cc
+  DEPS gestalt::kernels gestalt::bench_inputs)
+gestalt_add_benchmark(kernels lines_benchmark
+  SOURCES kernels/lines_benchmark.cc
+  DEPS gestalt::kernels gestalt::bench_inputs)
+gestalt_add_benchmark(pipeline low_level_benchmark
+  SOURCES pipeline/low_level_benchmark.cc
+  DEPS gestalt::pipeline gestalt::bench_inputs)
+
+add_executable(peer_lines tools/peer_lines.cc)
+target_link_libraries(peer_lines PRIVATE gestalt::tools_lib CLI11::CLI11 opencv_ximgproc
+                                         opencv_imgproc opencv_imgcodecs)
+gestalt_set_warnings(peer_lines)
