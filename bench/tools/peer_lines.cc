@@ -56,6 +56,7 @@ class LineDetector {
 
 class GestaltDetector final : public LineDetector {
  public:
+  explicit GestaltDetector(const LowLevelOptions& options) : options_(options) {}
   void Detect(const cv::Mat& gray) override { RunLowLevelSerial(ViewOf(gray), options_, frame_); }
   std::vector<Segment2> Segments() const override { return SegmentsOf(frame_.lines()); }
   nlohmann::json Summary() const override { return SummaryJson(frame_.summary()); }
@@ -107,8 +108,9 @@ class FldDetector final : public OpenCvDetector {
   cv::Ptr<cv::ximgproc::FastLineDetector> fld_ = cv::ximgproc::createFastLineDetector();
 };
 
-std::unique_ptr<LineDetector> MakeDetector(const std::string& name) {
-  if (name == "gestalt") return std::make_unique<GestaltDetector>();
+std::unique_ptr<LineDetector> MakeDetector(const std::string& name,
+                                           const LowLevelOptions& gestalt_options) {
+  if (name == "gestalt") return std::make_unique<GestaltDetector>(gestalt_options);
   if (name == "lsd") return std::make_unique<LsdDetector>();
   if (name == "edlines") return std::make_unique<EdLinesDetector>();
   if (name == "fld") return std::make_unique<FldDetector>();
@@ -151,10 +153,14 @@ double TimeDetect(LineDetector& detector, const cv::Mat& gray) {
   return std::chrono::duration<double, std::milli>(stop - start).count();
 }
 
-int Run(const std::string& detector_name, const fs::path& out_dir, int repeat,
-        const std::vector<std::string>& inputs) {
+int Run(const std::string& detector_name, const LowLevelOptions& gestalt_options,
+        const fs::path& out_dir, int repeat, const std::vector<std::string>& inputs) {
   cv::setNumThreads(1);
-  std::unique_ptr<LineDetector> detector = MakeDetector(detector_name);
+  if (Status s = gestalt_options.Validate(); !s.ok()) {
+    std::fprintf(stderr, "peer_lines: error: %s\n", s.message().c_str());
+    return 2;
+  }
+  std::unique_ptr<LineDetector> detector = MakeDetector(detector_name, gestalt_options);
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (!fs::is_directory(out_dir, ec)) {
@@ -223,6 +229,19 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "Timed runs per image (median; after one warm-up)")
       ->check(CLI::PositiveNumber);
   app.add_option("inputs", inputs, "Image files or folders")->required();
+  // gestalt's low-level parameters, for sweeps (bench/sweep_line_params.sh); defaults are the
+  // library's.
+  gestalt::LowLevelOptions o;
+  app.add_option("--high-factor", o.edges.high_factor, "gestalt: high = factor x mean maximum")
+      ->capture_default_str();
+  app.add_option("--low-ratio", o.edges.low_ratio, "gestalt: low = ratio x high")
+      ->capture_default_str();
+  app.add_option("--noise-sigmas", o.edges.noise_sigmas, "gestalt: high >= k x noise sigma")
+      ->capture_default_str();
+  app.add_option("--split-tolerance", o.lines.split_tolerance_px, "gestalt: split deviation px")
+      ->capture_default_str();
+  app.add_option("--min-length", o.lines.min_length_px, "gestalt: shortest line, px")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  return gestalt::Run(detector, out_dir, repeat, inputs);
+  return gestalt::Run(detector, o, out_dir, repeat, inputs);
 }
