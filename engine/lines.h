@@ -37,6 +37,8 @@ class LineStore {
   uint32_t last_edgel(LineId i) const { return last_edgel_[i.value]; }
   uint32_t edgel_count(LineId i) const { return last_edgel_[i.value] - first_edgel_[i.value] + 1; }
   void set_significance(LineId i, float s) { significance_[i.value] = s; }
+  // Shortens a line to end at `edgel` (a split); the caller refits its geometry.
+  void SetLastEdgel(LineId i, uint32_t edgel) { last_edgel_[i.value] = edgel; }
 
   // Column sizes, for invariant checks.
   std::vector<std::size_t> ColumnSizes() const;

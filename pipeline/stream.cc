@@ -1,5 +1,6 @@
 #include "pipeline/stream.h"
 
+#include <algorithm>
 #include <exception>
 
 #include <tbb/flow_graph.h>
@@ -18,6 +19,10 @@ struct StreamProcessor::Impl {
 Status StreamOptions::Validate() const {
   if (threads < 0) return InvalidArgument("threads must be >= 0");
   if (frames_in_flight < 0) return InvalidArgument("frames_in_flight must be >= 0");
+  if (budget.ms < 0 && budget.cycles < 0) {
+    return InvalidArgument("the budget needs milliseconds or cycles");
+  }
+  if (Status s = grouping.Validate(); !s.ok()) return s;
   return low_level.Validate();
 }
 
@@ -48,6 +53,23 @@ void StreamProcessor::Process(Frame& frame, const LoadFn& load) {
   }
 }
 
+void StreamProcessor::Group(Frame& frame) {
+  if (!frame.status.ok()) return;
+  try {
+    const auto start = std::chrono::steady_clock::now();
+    const LowLevelFrame& ll = frame.low_level;
+    frame.grouper.Prepare(ll.lines(), ll.segments(), ll.summary(), options_.grouping);
+    Budget budget = options_.budget;
+    if (budget.ms >= 0) budget.ms = std::max(0.0, budget.ms - frame.detect_ms);
+    frame.grouper.Run(budget);
+    frame.total_ms = frame.detect_ms + std::chrono::duration<double, std::milli>(
+                                           std::chrono::steady_clock::now() - start)
+                                           .count();
+  } catch (const std::exception& e) {
+    frame.status = DataLoss(std::string("internal error: ") + e.what());
+  }
+}
+
 void StreamProcessor::Run(std::size_t count, const LoadFn& load, const SinkFn& sink) {
   const std::size_t slots = pool_.size();
   auto slot = [&](std::size_t i) -> Frame& { return pool_[i % slots]; };
@@ -63,6 +85,7 @@ void StreamProcessor::Run(std::size_t count, const LoadFn& load, const SinkFn& s
       Frame& f = slot(i);
       f.index = i;
       Process(f, load);
+      Group(f);
       deliver(f);
     }
     return;
@@ -89,6 +112,7 @@ void StreamProcessor::Run(std::size_t count, const LoadFn& load, const SinkFn& s
     flow::sequencer_node<std::size_t> order(g, [](std::size_t i) { return i; });
     flow::function_node<std::size_t, flow::continue_msg> output(
         g, flow::serial, [&](std::size_t i) {
+          Group(slot(i));
           deliver(slot(i));
           return flow::continue_msg();
         });

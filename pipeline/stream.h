@@ -2,7 +2,8 @@
 //
 //   input (indices, in order) -> limiter (frames in flight <= pool size)
 //     -> load + low-level (unlimited: frames in parallel, each frame's phases in parallel too)
-//     -> sequencer (restores index order) -> sink (serial, in order) -> frees the slot
+//     -> sequencer (restores index order)
+//     -> grouping + sink (serial, in order: the anytime Gestalt stage) -> frees the slot
 //
 // Frames live in a pool of preallocated slots; a slot's buffers are reused from frame to frame,
 // which bounds memory and latency. Because frames leave the sink in order and enter the graph
@@ -18,6 +19,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "engine/line_grouping.h"
 #include "engine/low_level.h"
 #include "engine/status.h"
 
@@ -27,6 +29,11 @@ struct StreamOptions {
   int threads = 0;           // 0: all hardware threads; 1: serial
   int frames_in_flight = 0;  // pool size; 0: threads + 1 (one frame per thread plus the sink's)
   LowLevelOptions low_level;
+  LineGroupingOptions grouping;
+  // Per frame. Milliseconds cover the whole frame's compute (grey conversion, low-level stage
+  // and grouping; not decoding or waiting in the pipeline): grouping gets what the low-level
+  // stage left. Cycles bound the grouping alone (reproducible runs). Both may be set.
+  Budget budget = Budget::Milliseconds(100);
   Status Validate() const;
 };
 
@@ -37,7 +44,9 @@ struct Frame {
   cv::Mat image;  // as loaded (kept for overlays)
   cv::Mat gray;   // 8-bit grey, what the kernels read
   LowLevelFrame low_level;
+  LineGrouper grouper;
   double detect_ms = 0;  // grey conversion + low-level stage, wall clock
+  double total_ms = 0;   // detect_ms + grouping, wall clock
 };
 
 // Fills `image` for frame `index`; runs concurrently for different indices.
@@ -58,6 +67,7 @@ class StreamProcessor {
 
  private:
   void Process(Frame& frame, const LoadFn& load);
+  void Group(Frame& frame);
   StreamOptions options_;
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -76,6 +76,10 @@ int RunDetect(const DetectOptions& options) {
   const std::vector<Job> jobs = ExpandInputs(options.inputs);
   StreamOptions stream = options.stream;
   stream.threads = options.threads;
+  stream.grouping.seed = options.seed;
+  // A cycle budget alone is reproducible: the clock is then not consulted at all.
+  stream.budget = options.budget_cycles >= 0 ? Budget::Cycles(options.budget_cycles)
+                                             : Budget::Milliseconds(options.budget_ms);
   if (Status s = stream.Validate(); !s.ok()) {
     std::fprintf(stderr, "gestalt: error: %s\n", s.message().c_str());
     return 2;
@@ -109,24 +113,37 @@ int RunDetect(const DetectOptions& options) {
                    summary.width, summary.height, 2 * kGradientBorder + 1,
                    2 * kGradientBorder + 1);
     }
-    total_ms += frame.detect_ms;
-    const std::vector<Segment2> lines = SegmentsOf(frame.low_level.lines());
+    total_ms += frame.total_ms;
+    const LineGrouper& grouper = frame.grouper;
+    const std::vector<Segment2> lines = SegmentsOf(grouper.lines());
     const std::string stem = job.path.stem().string();
     if (options.out_dir) {
-      ResultHeader header{job.path.filename().string(), summary.width, summary.height,
-                          options.budget_ms, frame.detect_ms};
-      const Status s = WriteJson(*options.out_dir / (stem + ".json"),
-                                 ResultJson(header, lines, SummaryJson(summary)));
+      const std::optional<double> budget =
+          options.budget_cycles >= 0 ? std::nullopt : std::optional<double>(options.budget_ms);
+      ResultHeader header{job.path.filename().string(), summary.width, summary.height, budget,
+                          frame.total_ms};
+      nlohmann::json doc = ResultJson(
+          header, lines,
+          {{"low_level", SummaryJson(summary)}, {"grouping", SummaryJson(grouper.summary())}});
+      doc["gestalts"]["junctions"] = JunctionsJson(grouper);
+      if (options.budget_cycles >= 0) doc["budget_cycles"] = options.budget_cycles;
+      doc["seed"] = options.seed;
+      const Status s = WriteJson(*options.out_dir / (stem + ".json"), doc);
       if (!s.ok()) return fail(job.path, s.message());
     }
     if (options.overlay_dir) {
-      const Status s = WriteOverlay(*options.overlay_dir / (stem + ".png"), frame.image, lines);
+      const Status s = WriteOverlay(*options.overlay_dir / (stem + ".png"), frame.image, lines,
+                                    &grouper, options.overlay_layers);
       if (!s.ok()) return fail(job.path, s.message());
     }
     if (!options.quiet) {
-      std::fprintf(stderr, "[%zu/%zu] %s: %u edge segments, %u lines, %.2f ms\n",
-                   done, jobs.size(), job.path.string().c_str(), summary.segments, summary.lines,
-                   frame.detect_ms);
+      const LineGroupingSummary& g = grouper.summary();
+      std::fprintf(stderr,
+                   "[%zu/%zu] %s: %u lines, %u L, %u T, %u collinear; %lld cycles (%s), "
+                   "%.2f ms\n",
+                   done, jobs.size(), job.path.string().c_str(), g.lines, g.l_junctions,
+                   g.t_junctions, g.collinearities, static_cast<long long>(g.cycles),
+                   StopReasonName(g.stop), frame.total_ms);
     }
   };
   processor.Run(jobs.size(), load, sink);

@@ -17,7 +17,6 @@ int main(int argc, char** argv) {
 
   gestalt::DetectOptions detect;
   std::string out_dir, overlay_dir;
-  double budget_ms = -1;
   CLI::App* cmd = app.add_subcommand(
       "detect", "Detect Gestalts in image files or folders; write one JSON (and overlay) each.");
   cmd->add_option("INPUT", detect.inputs, "Image files or folders of images (not recursive)")
@@ -27,9 +26,19 @@ int main(int argc, char** argv) {
   cmd->add_option("--threads", detect.threads, "Worker threads; 0 = all cores, 1 = serial")
       ->default_val(0)
       ->check(CLI::Range(0, 1024));
-  cmd->add_option("--budget-ms", budget_ms,
-                  "Time budget per image in ms (recorded now; drives grouping once it exists)")
+  cmd->add_option("--budget-ms", detect.budget_ms,
+                  "Time budget per image in ms: edges, lines and grouping (wall clock)")
+      ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--budget-cycles", detect.budget_cycles,
+                  "Grow exactly this many cycles instead (reproducible: same output at any "
+                  "thread count)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", detect.seed, "Seed of the growth order")->capture_default_str();
+  std::string layers = "lines,junctions";
+  cmd->add_option("--overlay-layers", layers,
+                  "Comma-separated overlay layers: lines, junctions, search")
+      ->capture_default_str();
   cmd->add_option("--max-pixels", detect.limits.max_pixels,
                   "Reject images with more pixels than this")
       ->default_val(detect.limits.max_pixels)
@@ -44,6 +53,8 @@ int main(int argc, char** argv) {
   }
   if (!out_dir.empty()) detect.out_dir = out_dir;
   if (!overlay_dir.empty()) detect.overlay_dir = overlay_dir;
-  if (budget_ms >= 0) detect.budget_ms = budget_ms;
+  detect.overlay_layers = {layers.find("lines") != std::string::npos,
+                           layers.find("search") != std::string::npos,
+                           layers.find("junctions") != std::string::npos};
   return gestalt::RunDetect(detect);
 }

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "engine/line_grouping.h"
 #include "engine/lines.h"
 #include "engine/low_level.h"
 #include "engine/status.h"
@@ -37,13 +38,30 @@ nlohmann::json ResultJson(const ResultHeader& header, const std::vector<Segment2
                           const nlohmann::json& summary);
 
 nlohmann::json SummaryJson(const LowLevelSummary& s);
+nlohmann::json SummaryJson(const LineGroupingSummary& s);
+
+// gestalts.junctions: one object per junction, {"type": "L" | "T" | "collinear", "point":
+// [x, y], "lines": [...], "acc", "sig", ...}; line ids index the grouper's lines (the lines
+// written with them). L: lines [left arm, right arm] and "arms", the unit directions from the
+// corner along each arm; collinear: the two lines and "gap"; T: [pole, left bar, right bar].
+nlohmann::json JunctionsJson(const LineGrouper& grouper);
 
 // Writes `doc` to `path` (compact, one line). Returns a Status naming
 // the problem.
 Status WriteJson(const std::filesystem::path& path, const nlohmann::json& doc);
 
-// Draws the lines over the image (converted to 8-bit BGR) and writes a PNG.
+// What an overlay shows (the first panel of the paper's Fig. 8 is lines + search lines +
+// junctions).
+struct OverlayLayers {
+  bool lines = true;
+  bool search_lines = false;
+  bool junctions = true;
+};
+
+// Draws the lines over the image (converted to 8-bit BGR) and writes a PNG. With a grouper,
+// also its grown search lines and junctions as `layers` asks.
 Status WriteOverlay(const std::filesystem::path& path, const cv::Mat& image,
-                    const std::vector<Segment2>& lines);
+                    const std::vector<Segment2>& lines, const LineGrouper* grouper = nullptr,
+                    const OverlayLayers& layers = {});
 
 }  // namespace gestalt

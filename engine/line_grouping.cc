@@ -1,0 +1,646 @@
+#include "engine/line_grouping.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "kernels/lines.h"
+
+namespace gestalt {
+namespace {
+
+constexpr uint32_t kNone = 0xFFFFFFFFu;
+constexpr double kPi = 3.14159265358979323846;
+// Reference 4.4: sig = max(-ln acc, 1e-6); a zero angle is replaced by 0.0015625 rad.
+constexpr double kMinSig = 1e-6;
+constexpr double kMinAngle = 0.0015625;
+// Integer direction resolution of search lines: directions are scaled to this many units
+// before Bresenham, so a search line follows its float direction to 1/1024 rad.
+constexpr double kDirectionScale = 1024.0;
+
+double Cross(double ax, double ay, double bx, double by) { return ax * by - ay * bx; }
+
+SearchKind TangentKind(int end) {
+  return end == 0 ? SearchKind::kTangentStart : SearchKind::kTangentEnd;
+}
+SearchKind NormalKind(int end, int side) {
+  if (side == 0) return end == 0 ? SearchKind::kNormalLeftStart : SearchKind::kNormalLeftEnd;
+  return end == 0 ? SearchKind::kNormalRightStart : SearchKind::kNormalRightEnd;
+}
+
+}  // namespace
+
+Status LineGroupingOptions::Validate() const {
+  if (!(collinear_angle > 0 && collinear_angle < kPi / 2))
+    return InvalidArgument("collinear_angle must be in (0, pi/2)");
+  if (!(min_bar_px >= 0)) return InvalidArgument("min_bar_px must be >= 0");
+  if (!(max_behind_px >= 0)) return InvalidArgument("max_behind_px must be >= 0");
+  if (!(normal_length_factor > 0)) return InvalidArgument("normal_length_factor must be > 0");
+  if (max_hops < 0) return InvalidArgument("max_hops must be >= 0");
+  return Status::Ok();
+}
+
+const char* StopReasonName(StopReason r) {
+  switch (r) {
+    case StopReason::kTime:
+      return "time";
+    case StopReason::kCycles:
+      return "cycles";
+    case StopReason::kExhausted:
+      return "exhausted";
+  }
+  return "?";
+}
+
+void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
+                          const LowLevelSummary& low_level, const LineGroupingOptions& options) {
+  options_ = options;
+  segments_ = &segments;
+  width_ = low_level.width;
+  height_ = low_level.height;
+  area_ = std::max(1.0, static_cast<double>(width_) * height_);
+  p_e_ = low_level.p_e;
+  summary_ = LineGroupingSummary{};
+  // SplitMix64 of the seed: a well-mixed, platform-independent starting state.
+  rng_state_ = options.seed;
+
+  // Our own copy: T-junctions split lines. Each split adds one piece; reserve generously.
+  const uint32_t n = lines.Size();
+  originals_ = n;
+  lines_.Reserve(2 * static_cast<std::size_t>(n) + 16);
+  lines_.Clear();
+  for (uint32_t i = 0; i < n; ++i) {
+    const LineId id(i);
+    const LineId c = lines_.Append(lines.segment(id), lines.first_edgel(id), lines.last_edgel(id));
+    lines_.SetGeometry(c, lines.x1(id), lines.y1(id), lines.x2(id), lines.y2(id));
+    lines_.set_significance(c, lines.significance(id));
+  }
+  original_.resize(n);
+  std::iota(original_.begin(), original_.end(), 0u);
+  next_piece_.assign(n, kNone);
+  rank_.resize(n);
+  std::iota(rank_.begin(), rank_.end(), 0u);
+  std::stable_sort(rank_.begin(), rank_.end(), [&](uint32_t a, uint32_t b) {
+    return lines.significance(LineId(a)) > lines.significance(LineId(b));
+  });
+  active_ = n;
+  growing_.assign(n, static_cast<uint8_t>(kSearchLinesPerLine - 1));
+
+  coll_.Clear();
+  ljct_.Clear();
+  tjct_.Clear();
+  links_.Clear();
+  links_.Reserve(4 * static_cast<std::size_t>(n) + 16, 16 * static_cast<std::size_t>(n) + 16);
+  links_.GrowTo(n);
+  hits_.clear();
+  hits_.reserve(64);
+
+  // Search lines: 7 per line, in SearchKind order, ids 7 i .. 7 i + 6 (reference 3.3).
+  search_.Clear();
+  search_.Reserve(static_cast<std::size_t>(n) * kSearchLinesPerLine);
+  index_.Prepare(width_, height_, n * kSearchLinesPerLine);
+  const double border = std::hypot(width_, height_) + 2;
+  for (uint32_t i = 0; i < n; ++i) {
+    const Vec p0 = Point(i, 0), p1 = Point(i, 1), d = Dir(i);
+    const auto ix = [](double v) { return static_cast<int32_t>(std::lround(v)); };
+    const int32_t dx = ix(d.x * kDirectionScale), dy = ix(d.y * kDirectionScale);
+    const double len = lines_.length(LineId(i));
+    // E: from START to END, drawn whole now, without looking for hits (reference 3.2).
+    const int32_t sx = ix(p0.x), sy = ix(p0.y), ex = ix(p1.x), ey = ix(p1.y);
+    const DenseLine edge = DenseLine::Make(sx, sy, ex - sx, ey - sy);
+    const int32_t edge_len = std::max(std::abs(ex - sx), std::abs(ey - sy)) + 1;
+    const SearchLineId e = search_.Append(OwnerType::kLine, i, SearchKind::kEdge, edge, edge_len);
+    for (int32_t k = 0; k < edge_len; ++k) {
+      const int64_t m = edge.Minor(k);
+      int32_t x, y;
+      if (k > 0 && m != edge.Minor(k - 1)) {
+        edge.PixelAt(k - 1, m, x, y);
+        if (x >= 0 && y >= 0 && x < width_ && y < height_) index_.Record(e, x, y);
+      }
+      edge.PixelAt(k, m, x, y);
+      if (x >= 0 && y >= 0 && x < width_ && y < height_) index_.Record(e, x, y);
+    }
+    search_.set_drawn(e, edge_len);
+    // Tangents run to the image border (L0/L1 length 1000); the Bresenham step clips them.
+    const int32_t far = static_cast<int32_t>(border);
+    const auto normal_len = static_cast<int32_t>(
+        std::max(1.0, std::ceil(options_.normal_length_factor * len)));
+    search_.Append(OwnerType::kLine, i, SearchKind::kTangentStart,
+                   DenseLine::Make(sx, sy, -dx, -dy), far);
+    search_.Append(OwnerType::kLine, i, SearchKind::kTangentEnd,
+                   DenseLine::Make(ex, ey, dx, dy), far);
+    // Left normal (-dy, dx), right normal (dy, -dx) (engine/search_lines.h).
+    search_.Append(OwnerType::kLine, i, SearchKind::kNormalLeftStart,
+                   DenseLine::Make(sx, sy, -dy, dx), normal_len);
+    search_.Append(OwnerType::kLine, i, SearchKind::kNormalLeftEnd,
+                   DenseLine::Make(ex, ey, -dy, dx), normal_len);
+    search_.Append(OwnerType::kLine, i, SearchKind::kNormalRightStart,
+                   DenseLine::Make(sx, sy, dy, -dx), normal_len);
+    search_.Append(OwnerType::kLine, i, SearchKind::kNormalRightEnd,
+                   DenseLine::Make(ex, ey, dy, -dx), normal_len);
+  }
+  summary_.search_lines = search_.Size();
+  summary_.growable = n * (kSearchLinesPerLine - 1);
+  summary_.lines = n;
+  summary_.index_bytes = index_.MemoryBytes();
+}
+
+LineGrouper::Vec LineGrouper::Point(uint32_t line, int end) const {
+  const LineId id(line);
+  return end == 0 ? Vec{lines_.x1(id), lines_.y1(id)} : Vec{lines_.x2(id), lines_.y2(id)};
+}
+
+LineGrouper::Vec LineGrouper::Dir(uint32_t line) const {
+  const LineId id(line);
+  const double dx = lines_.x2(id) - lines_.x1(id), dy = lines_.y2(id) - lines_.y1(id);
+  const double len = std::max(1e-9, std::hypot(dx, dy));
+  return {dx / len, dy / len};
+}
+
+LineGrouper::Vec LineGrouper::Tangent(uint32_t line, int end) const {
+  const Vec d = Dir(line);
+  return end == 0 ? Vec{-d.x, -d.y} : d;
+}
+
+uint32_t LineGrouper::PieceAt(uint32_t original, int end) const {
+  uint32_t p = original;
+  if (end == 1) {
+    while (next_piece_[p] != kNone) p = next_piece_[p];
+  }
+  return p;
+}
+
+// --- growth policy (reference 3.4, GROW_SMART) ---
+
+uint64_t LineGrouper::NextRandom() {
+  // SplitMix64: tiny, fast and identical on every platform (std distributions are not).
+  uint64_t z = (rng_state_ += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+double LineGrouper::Uniform() { return static_cast<double>(NextRandom() >> 11) * 0x1.0p-53; }
+
+uint32_t LineGrouper::UniformInt(uint32_t n) {
+  return n == 0 ? 0 : static_cast<uint32_t>(Uniform() * n);
+}
+
+uint32_t LineGrouper::ExpSelect(uint32_t max) {
+  // Exponential with lambda = 4.6 / max: 99 % of draws land in [0, max]; redraw the rest.
+  if (max == 0) return 0;
+  const double lambda = 4.6 / max;
+  for (;;) {
+    const double x = -std::log(1.0 - Uniform()) / lambda;
+    if (x < max + 1.0) return static_cast<uint32_t>(x);
+  }
+}
+
+int LineGrouper::ChooseEnd(uint32_t original) {
+  const uint32_t s = PieceAt(original, 0), e = PieceAt(original, 1);
+  const auto count = [&](uint32_t line, int end, int other_end_line_t) {
+    const int n = 1 + links_.collinearities(line, end) + links_.l_junctions(line, end, 0) +
+                  links_.l_junctions(line, end, 1) - 2 * (links_.has_t(line, end) ? 1 : 0) +
+                  other_end_line_t;
+    return std::max(1, n);
+  };
+  const int ns = count(s, 0, links_.has_t(e, 1) ? 1 : 0);
+  const int ne = count(e, 1, links_.has_t(s, 0) ? 1 : 0);
+  // P(END) = n_s / (n_s + n_e): the end with fewer junctions so far is preferred.
+  return static_cast<int>(UniformInt(static_cast<uint32_t>(ns + ne))) < ns ? 1 : 0;
+}
+
+void LineGrouper::FollowEnd(uint32_t& original, int& end) {
+  const uint32_t start = original;
+  for (int hop = 0; hop < options_.max_hops; ++hop) {
+    const uint32_t piece = PieceAt(original, end);
+    const int nc = links_.collinearities(piece, end);
+    const int nl = links_.l_junctions(piece, end, 0) + links_.l_junctions(piece, end, 1);
+    if (nc + nl == 0) return;
+    const int nt = links_.has_t(piece, end) ? 1 : 0;
+    const int n_self = 1 + nt;
+    const int n_hop = std::max(0, nc + nl - 2 * nt);
+    if (n_hop == 0 || static_cast<int>(UniformInt(static_cast<uint32_t>(n_self + n_hop))) <
+                          n_self) {
+      return;
+    }
+    // Hop: one of the collinearities / L-junctions at this end, uniformly, then continue from
+    // the partner's opposite end.
+    uint32_t pick = UniformInt(static_cast<uint32_t>(nc + nl));
+    uint32_t partner = kNone;
+    int partner_end = 0;
+    for (uint32_t i = links_.head(piece, end); i != LineEndLinks::kNone;
+         i = links_.link(i).next) {
+      const auto& l = links_.link(i);
+      if (l.type == JunctionType::kT) continue;
+      if (pick-- == 0) {
+        partner = l.partner;
+        partner_end = l.partner_end;
+        break;
+      }
+    }
+    if (partner == kNone) return;
+    const uint32_t next = original_[partner];
+    // A partner with nothing left to grow is no place to go: extend this end instead.
+    if (growing_[next] == 0) return;
+    if (next == start) {
+      // Back at the start line: continue from a random line and end instead.
+      original = rank_[UniformInt(active_)];
+      end = static_cast<int>(UniformInt(2));
+      continue;
+    }
+    original = next;
+    end = 1 - partner_end;
+  }
+}
+
+void LineGrouper::Cycle() {
+  uint32_t original = rank_[ExpSelect(active_ - 1)];
+  int end = ChooseEnd(original);
+  FollowEnd(original, end);
+  // ExtendEnd: the tangent with odds t : 1 against the two normals together, t = 1 + [T here].
+  const uint32_t piece = PieceAt(original, end);
+  const int t = 1 + (links_.has_t(piece, end) ? 1 : 0);
+  SearchKind order[3];
+  if (static_cast<int>(UniformInt(static_cast<uint32_t>(t + 1))) < t) {
+    order[0] = TangentKind(end);
+    const int side = static_cast<int>(UniformInt(2));
+    order[1] = NormalKind(end, side);
+    order[2] = NormalKind(end, 1 - side);
+  } else {
+    const int side = static_cast<int>(UniformInt(2));
+    order[0] = NormalKind(end, side);
+    order[1] = TangentKind(end);
+    order[2] = NormalKind(end, 1 - side);
+  }
+  // The chosen search line, or the next one of this end that can still grow (the reference
+  // wastes the cycle instead), then the other end's.
+  for (const SearchKind k : order) {
+    const SearchLineId id(original * kSearchLinesPerLine + static_cast<uint32_t>(k));
+    if (search_.CanGrow(id)) {
+      Grow(id);
+      return;
+    }
+  }
+  const SearchKind others[3] = {TangentKind(1 - end), NormalKind(1 - end, 0),
+                                NormalKind(1 - end, 1)};
+  for (const SearchKind k : others) {
+    const SearchLineId id(original * kSearchLinesPerLine + static_cast<uint32_t>(k));
+    if (search_.CanGrow(id)) {
+      Grow(id);
+      return;
+    }
+  }
+  // Nothing left to grow on this line: it leaves the ranking, so later cycles are not spent
+  // on it (ExpSelect then ranges over the lines still growing).
+  ++summary_.idle_cycles;
+  const auto it = std::find(rank_.begin(), rank_.begin() + active_, original);
+  if (it != rank_.begin() + active_) {
+    std::rotate(it, it + 1, rank_.begin() + active_);
+    --active_;
+  }
+}
+
+void LineGrouper::Grow(SearchLineId id) {
+  const DenseLine& line = search_.line(id);
+  const int32_t k = search_.drawn(id);
+  const int64_t m = line.Minor(k);
+  int32_t x, y;
+  line.PixelAt(k, m, x, y);
+  if (x < 0 || y < 0 || x >= width_ || y >= height_) {
+    search_.set_limit(id, k);  // clipped at the image border
+    --summary_.growable;
+    --growing_[search_.owner(id)];
+    return;
+  }
+  hits_.clear();
+  const auto collect = [&](SearchLineId j) { hits_.push_back(j); };
+  if (k > 0 && m != line.Minor(k - 1)) {
+    int32_t cx, cy;
+    line.PixelAt(k - 1, m, cx, cy);  // the dense line's corner pixel
+    index_.Draw(search_, id, cx, cy, collect);
+    ++summary_.steps;
+  }
+  index_.Draw(search_, id, x, y, collect);
+  ++summary_.steps;
+  search_.set_drawn(id, k + 1);
+  if (!search_.CanGrow(id)) {
+    --summary_.growable;
+    --growing_[search_.owner(id)];
+  }
+  // All hits of this step, each partner once, in id order (duplicates within one step are
+  // skipped, reference 3.2).
+  std::sort(hits_.begin(), hits_.end());
+  hits_.erase(std::unique(hits_.begin(), hits_.end()), hits_.end());
+  summary_.intersections += static_cast<int64_t>(hits_.size());
+  for (const SearchLineId j : hits_) Classify(id, j);
+}
+
+const LineGroupingSummary& LineGrouper::Run(const Budget& budget,
+                                            const JunctionObserver& observer) {
+  observer_ = observer ? &observer : nullptr;
+  const auto start = std::chrono::steady_clock::now();
+  const int64_t first = summary_.cycles;
+  // The clock is read every kClockStride cycles: a cycle takes well under a microsecond, so
+  // the overshoot stays far below a millisecond while the clock costs nothing measurable.
+  constexpr int64_t kClockStride = 64;
+  for (;;) {
+    if (budget.cycles >= 0 && summary_.cycles - first >= budget.cycles) {
+      summary_.stop = StopReason::kCycles;
+      break;
+    }
+    if (summary_.growable == 0 || active_ == 0) {
+      summary_.stop = StopReason::kExhausted;
+      break;
+    }
+    if (budget.ms >= 0 && (summary_.cycles - first) % kClockStride == 0) {
+      const double ms = std::chrono::duration<double, std::milli>(
+                            std::chrono::steady_clock::now() - start).count();
+      if (ms >= budget.ms) {
+        summary_.stop = StopReason::kTime;
+        break;
+      }
+    }
+    Cycle();
+    ++summary_.cycles;
+  }
+  summary_.elapsed_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  summary_.collinearities = coll_.Size();
+  summary_.l_junctions = ljct_.Size();
+  summary_.t_junctions = tjct_.Size();
+  summary_.lines = lines_.Size();
+  observer_ = nullptr;
+  return summary_;
+}
+
+// --- junctions (reference 4.1-4.4) ---
+
+void LineGrouper::Inform(JunctionType t, uint32_t id) {
+  if (observer_ != nullptr) (*observer_)(JunctionEvent{t, id});
+}
+
+double LineGrouper::Accidentalness(double x) const {
+  return std::clamp(1.0 - std::exp(-x), 1e-300, 1.0);
+}
+
+void LineGrouper::Classify(SearchLineId growing, SearchLineId hit) {
+  const SearchKind vi = search_.kind(growing), vj = search_.kind(hit);
+  if (search_.owner_type(growing) != OwnerType::kLine ||
+      search_.owner_type(hit) != OwnerType::kLine) {
+    return;  // E-junctions come with the ellipse stage
+  }
+  const uint32_t oi = search_.owner(growing), oj = search_.owner(hit);
+  if (vj == SearchKind::kEdge) {
+    if (IsTangent(vi)) CreateT(oi, EndOf(vi), oj);
+    return;
+  }
+  if (vi == SearchKind::kEdge) return;  // an edge never grows
+  const int ei = EndOf(vi), ej = EndOf(vj);
+  const uint32_t i = PieceAt(oi, ei), j = PieceAt(oj, ej);
+  OrdinaryJunction(i, ei, j, ej);
+}
+
+void LineGrouper::OrdinaryJunction(uint32_t i, int ei, uint32_t j, int ej) {
+  const Vec a = Dir(i), b = Dir(j);
+  const double angle = std::acos(std::min(1.0, std::abs(a.x * b.x + a.y * b.y)));
+  if (angle < options_.collinear_angle) {
+    CreateCollinearity(i, ei, j, ej, true);
+  } else {
+    CreateL(i, ei, j, ej, true);
+  }
+}
+
+bool LineGrouper::CreateCollinearity(uint32_t i, int ei, uint32_t j, int ej, bool inform) {
+  const Vec ti = Tangent(i, ei), tj = Tangent(j, ej);
+  // 4.3: the end tangents must point at each other, and no junction yet between the two.
+  if (ti.x * tj.x + ti.y * tj.y >= 0) return false;
+  if (links_.Linked(i, ei, j) || links_.Linked(j, ej, i)) return false;
+  // Line 0 is the longer one.
+  if (lines_.length(LineId(j)) > lines_.length(LineId(i))) {
+    std::swap(i, j);
+    std::swap(ei, ej);
+  }
+  const Vec p0 = Point(i, ei), p1 = Point(j, ej);
+  const double gx = p1.x - p0.x, gy = p1.y - p0.y;
+  const double dist = std::hypot(gx, gy);
+  const double gap = std::max(1.0, dist);
+  double gap_cor = gap;
+  if (links_.has_t(i, ei) && links_.has_t(j, ej)) {
+    // Both near ends are T poles: an occluder bridges the gap; only the rest counts.
+    double tx[2] = {0, 0}, ty[2] = {0, 0};
+    int found = 0;
+    for (uint32_t t = 0; t < tjct_.Size() && found < 2; ++t) {
+      const TJunctionId id(t);
+      const uint32_t pole = tjct_.line(id, 0).value;
+      const int pe = tjct_.end(id, 0);
+      if ((pole == i && pe == ei) || (pole == j && pe == ej)) {
+        tx[found] = tjct_.x(id);
+        ty[found] = tjct_.y(id);
+        ++found;
+      }
+    }
+    if (found == 2) gap_cor = std::max(1.0, gap - std::hypot(tx[1] - tx[0], ty[1] - ty[0]));
+  }
+  const Vec a = Tangent(i, ei), b = Tangent(j, ej);
+  const double len0 = std::max(1.0, static_cast<double>(lines_.length(LineId(i))));
+  const double len1 = std::max(1.0, static_cast<double>(lines_.length(LineId(j))));
+  const auto angle = [](Vec u, Vec v) {
+    return std::acos(std::clamp(u.x * v.x + u.y * v.y, -1.0, 1.0));
+  };
+  double alpha, beta;
+  if (dist > 1) {
+    const Vec g{gx / dist, gy / dist}, mg{-gx / dist, -gy / dist};
+    alpha = std::max(std::atan(1.0 / len0), angle(a, g));
+    beta = std::max(std::atan(1.0 / len1), angle(b, mg));
+  } else {
+    alpha = std::max(std::atan(1.0 / len0), angle(a, Vec{-b.x, -b.y}));
+    beta = std::max(std::atan(1.0 / len1), angle(b, Vec{-a.x, -a.y}));
+  }
+  alpha = std::max(alpha, kMinAngle);
+  beta = std::max(beta, kMinAngle);
+  const double n = 2.0 * lines_.Size();
+  const double f_prox = alpha * gap_cor * gap_cor / area_;
+  const double f_ori = beta / kPi;
+  const double acc = Accidentalness(n * f_prox * f_ori);
+  const double sig = std::max(-std::log(acc), kMinSig);
+  const uint32_t ls[2] = {i, j};
+  const uint8_t es[2] = {static_cast<uint8_t>(ei), static_cast<uint8_t>(ej)};
+  const CollinearityId id = coll_.Append(ls, es, static_cast<float>((p0.x + p1.x) / 2),
+                                         static_cast<float>((p0.y + p1.y) / 2),
+                                         static_cast<float>(gap), static_cast<float>(acc),
+                                         static_cast<float>(sig));
+  links_.Add(i, ei, {JunctionType::kCollinearity, 0, static_cast<uint8_t>(ej), id.value, j, 0});
+  links_.Add(j, ej, {JunctionType::kCollinearity, 0, static_cast<uint8_t>(ei), id.value, i, 0});
+  if (inform) Inform(JunctionType::kCollinearity, id.value);
+  return true;
+}
+
+bool LineGrouper::CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform) {
+  const Vec ti = Tangent(i, ei), tj = Tangent(j, ej);
+  const double denom = Cross(ti.x, ti.y, tj.x, tj.y);
+  // 4.3: tangents must not be parallel; no junction yet between the two at this end.
+  if (std::abs(denom) < 1e-9) return false;
+  if (links_.Linked(i, ei, j) || links_.Linked(j, ej, i)) return false;
+  // Corner: p_i + s_i t_i = p_j + s_j t_j.
+  const Vec pi = Point(i, ei), pj = Point(j, ej);
+  const double rx = pj.x - pi.x, ry = pj.y - pi.y;
+  const double si = Cross(rx, ry, tj.x, tj.y) / denom;
+  const double sj = Cross(rx, ry, ti.x, ti.y) / denom;
+  // Quirk 2: the corner must lie in front of both ends (up to max_behind_px).
+  if (si < -options_.max_behind_px || sj < -options_.max_behind_px) return false;
+  const double cx = pi.x + si * ti.x, cy = pi.y + si * ti.y;
+  // Arms: line i is the RIGHT arm if cross(bisector, -t_i) < 0 (4.4).
+  double bx = -ti.x - tj.x, by = -ti.y - tj.y;
+  const double bl = std::hypot(bx, by);
+  if (bl > 1e-12) {
+    bx /= bl;
+    by /= bl;
+  }
+  const bool i_right = Cross(bx, by, -ti.x, -ti.y) < 0;
+  const uint32_t left = i_right ? j : i, right = i_right ? i : j;
+  const int left_end = i_right ? ej : ei, right_end = i_right ? ei : ej;
+  const double r = std::max(1.0, std::hypot(rx, ry));
+  const double n = 2.0 * lines_.Size();
+  const double acc = Accidentalness(n * kPi * r * r / area_);
+  const double sig = std::max(-std::log(acc), kMinSig);
+  const uint32_t ls[2] = {left, right};
+  const uint8_t es[2] = {static_cast<uint8_t>(left_end), static_cast<uint8_t>(right_end)};
+  const LJunctionId id =
+      ljct_.Append(ls, es, static_cast<float>(cx), static_cast<float>(cy),
+                   static_cast<float>(r), static_cast<float>(acc), static_cast<float>(sig));
+  links_.Add(left, left_end,
+             {JunctionType::kL, 0, static_cast<uint8_t>(right_end), id.value, right, 0});
+  links_.Add(right, right_end,
+             {JunctionType::kL, 1, static_cast<uint8_t>(left_end), id.value, left, 0});
+  if (inform) Inform(JunctionType::kL, id.value);
+  return true;
+}
+
+void LineGrouper::CreateT(uint32_t pole_original, int pole_end, uint32_t bar_original) {
+  const uint32_t pole = PieceAt(pole_original, pole_end);
+  const Vec p = Point(pole, pole_end), t = Tangent(pole, pole_end);
+  // The bar piece whose extent contains the projection of the pole's end (4.1 CreateT step 1).
+  uint32_t bar = kNone;
+  for (uint32_t c = bar_original; c != kNone; c = next_piece_[c]) {
+    const Vec s = Point(c, 0), d = Dir(c);
+    const double proj = d.x * (p.x - s.x) + d.y * (p.y - s.y);
+    if (proj >= 0 && proj <= lines_.length(LineId(c))) {
+      bar = c;
+      break;
+    }
+  }
+  if (bar == kNone) return;
+  // Pole tangent meets the bar line: p + g t = s + b d.
+  const Vec s = Point(bar, 0), d = Dir(bar);
+  const double denom = Cross(t.x, t.y, d.x, d.y);
+  if (std::abs(denom) < 1e-9) return;
+  const double rx = s.x - p.x, ry = s.y - p.y;
+  const double g = Cross(rx, ry, d.x, d.y) / denom;
+  const double b = Cross(rx, ry, t.x, t.y) / denom;
+  const double len = lines_.length(LineId(bar));
+  if (std::min(b, len - b) >= options_.min_bar_px && !links_.has_t(pole, pole_end)) {
+    // Split the bar at its edgel nearest to the intersection (4.1 CreateT step 3).
+    const double ix = s.x + b * d.x, iy = s.y + b * d.y;
+    const LineId bar_id(bar);
+    const auto xs = segments_->x();
+    const auto ys = segments_->y();
+    uint32_t best = lines_.first_edgel(bar_id);
+    double best_d2 = 1e300;
+    for (uint32_t e = lines_.first_edgel(bar_id); e <= lines_.last_edgel(bar_id); ++e) {
+      const double d2 = (xs[e] - ix) * (xs[e] - ix) + (ys[e] - iy) * (ys[e] - iy);
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = e;
+      }
+    }
+    // Both pieces need 2 edgels for a direction.
+    if (best > lines_.first_edgel(bar_id) && best < lines_.last_edgel(bar_id)) {
+      const uint32_t piece = Split(bar, best);
+      if (!CreateCollinearity(bar, 1, piece, 0, false)) CreateL(bar, 1, piece, 0, false);
+      // The left bar is the piece whose far end lies left of the pole's tangent.
+      const Vec bs = Point(bar, 0);
+      const bool bar_left = Cross(t.x, t.y, bs.x - p.x, bs.y - p.y) > 0;
+      const uint32_t left = bar_left ? bar : piece, right = bar_left ? piece : bar;
+      const int left_end = bar_left ? 1 : 0, right_end = bar_left ? 0 : 1;
+      CreateL(pole, pole_end, left, left_end, true);
+      CreateL(right, right_end, pole, pole_end, true);
+      const double gap = std::max(1.0, std::abs(g));
+      const double acc = Accidentalness(p_e_ * kPi * gap * gap / 2);
+      const double sig = std::max(-std::log(acc), kMinSig);
+      const uint32_t ls[3] = {pole, left, right};
+      const uint8_t es[3] = {static_cast<uint8_t>(pole_end), static_cast<uint8_t>(left_end),
+                             static_cast<uint8_t>(right_end)};
+      const TJunctionId id =
+          tjct_.Append(ls, es, static_cast<float>(ix), static_cast<float>(iy),
+                       static_cast<float>(gap), static_cast<float>(acc), static_cast<float>(sig));
+      links_.set_t(pole, pole_end);
+      links_.Add(pole, pole_end,
+                 {JunctionType::kT, 0, static_cast<uint8_t>(left_end), id.value, left, 0});
+      Inform(JunctionType::kT, id.value);
+      return;
+    }
+  }
+  // The bar would be too short: an ordinary junction at the bar's nearer end (4.1 step 4).
+  const int bar_end = b < len / 2 ? 0 : 1;
+  OrdinaryJunction(pole, pole_end, bar, bar_end);
+}
+
+uint32_t LineGrouper::Split(uint32_t piece, uint32_t edgel) {
+  const LineId old_id(piece);
+  const LineId new_id =
+      lines_.Append(lines_.segment(old_id), edgel, lines_.last_edgel(old_id));
+  const uint32_t fresh = new_id.value;
+  original_.push_back(original_[piece]);
+  next_piece_.push_back(next_piece_[piece]);
+  next_piece_[piece] = fresh;
+  lines_.SetLastEdgel(old_id, edgel);
+  Refit(piece);
+  Refit(fresh);
+  lines_.set_significance(new_id, lines_.significance(old_id));
+  // END junctions move to the new piece (4.2): the links, the junction records, and the
+  // partners' back links.
+  links_.GrowTo(lines_.Size());
+  links_.MoveEnd(piece, fresh, 1);
+  for (uint32_t l = links_.head(fresh, 1); l != LineEndLinks::kNone; l = links_.link(l).next) {
+    const auto link = links_.link(l);
+    const auto relink = [&](auto& store, auto id, int slots) {
+      for (int k = 0; k < slots; ++k) {
+        if (store.line(id, k).value == piece && store.end(id, k) == 1) store.set_line(id, k, new_id);
+      }
+    };
+    switch (link.type) {
+      case JunctionType::kCollinearity:
+        relink(coll_, CollinearityId(link.junction), 2);
+        break;
+      case JunctionType::kL:
+        relink(ljct_, LJunctionId(link.junction), 2);
+        break;
+      case JunctionType::kT:
+        relink(tjct_, TJunctionId(link.junction), 3);
+        break;
+    }
+    for (uint32_t q = links_.head(link.partner, link.partner_end); q != LineEndLinks::kNone;
+         q = links_.link(q).next) {
+      auto& back = links_.mutable_link(q);
+      if (back.partner == piece && back.partner_end == 1 && back.junction == link.junction &&
+          back.type == link.type) {
+        back.partner = fresh;
+      }
+    }
+  }
+  ++summary_.splits;
+  return fresh;
+}
+
+void LineGrouper::Refit(uint32_t line) {
+  const LineId id(line);
+  const uint32_t first = lines_.first_edgel(id);
+  const uint32_t n = lines_.edgel_count(id);
+  const FittedLine f =
+      FitLineTls(segments_->x().subspan(first, n), segments_->y().subspan(first, n));
+  lines_.SetGeometry(id, f.x1, f.y1, f.x2, f.y2);
+}
+
+}  // namespace gestalt

@@ -1,0 +1,161 @@
+// LineGrouper: the anytime core for lines -- search lines grow one step per cycle in the
+// SearchLineIndex, and every intersection they find is classified at once into a collinearity,
+// an L-junction or a T-junction (with the T's line split), before the next step.
+//
+// Reference: vs3-algorithms.md 3.3 (search lines), 3.4 (growth policy GROW_SMART), 4.1-4.4
+// (classification, splitting, acceptance, geometry, significance), DESIGN.md (anytime
+// contract). Single-threaded and deterministic: the same lines, seed and number of cycles give
+// the same junctions, byte for byte. Run() may be called again to continue growing; more cycles
+// only add junctions (and split lines), never remove them.
+//
+// Decisions where the reference is weak (each marked in the .cc):
+// - normals are as long as their line (L2), tangents run to the image border (L0/L1);
+// - an L-junction must not lie more than LineGroupingOptions::max_behind_px behind either end
+//   (the reference's commented-out rule; quirk 2);
+// - no colour factor (f_col = 1): the low-level stage is grey;
+// - lines are drawn by rank among the original lines; split pieces defer to their original,
+//   which owns the search lines (reference 3.4 step 5, quirk 11).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "engine/junctions.h"
+#include "engine/lines.h"
+#include "engine/low_level.h"
+#include "engine/search_index.h"
+#include "engine/search_lines.h"
+#include "engine/segments.h"
+#include "engine/status.h"
+
+namespace gestalt {
+
+struct LineGroupingOptions {
+  uint64_t seed = 1;  // growth-order PRNG seed: same seed + cycles => same output
+  // Collinearity vs L-junction: undirected angle below this (rad) is collinear (reference 4.1).
+  double collinear_angle = 0.5235987755982988;  // pi / 6
+  // A T-junction's bar pieces must both be at least this long (px; reference MIN_LINE_LENGTH).
+  double min_bar_px = 3.0;
+  // Quirk 2: an L-junction's corner may lie at most this far behind either line end (px).
+  double max_behind_px = 2.0;
+  // Length of the normal search lines as a multiple of their line's length (L2: 1).
+  double normal_length_factor = 1.0;
+  // Hops along connected junctions per cycle at most (reference 3.4 step 4 has no bound; the
+  // bound only guards against cycling forever on a closed chain).
+  int max_hops = 32;
+  Status Validate() const;
+};
+
+// How long Run() may grow: a wall-clock budget, a number of cycles, or both (whichever ends
+// first). Negative means "no limit of that kind".
+struct Budget {
+  double ms = -1;
+  int64_t cycles = -1;
+  static Budget Milliseconds(double ms) { return {ms, -1}; }
+  static Budget Cycles(int64_t n) { return {-1, n}; }
+};
+
+enum class StopReason : uint8_t { kTime, kCycles, kExhausted };
+const char* StopReasonName(StopReason r);
+
+struct LineGroupingSummary {
+  StopReason stop = StopReason::kExhausted;
+  int64_t cycles = 0;        // growth cycles run so far (all Run() calls)
+  int64_t idle_cycles = 0;   // cycles whose chosen end had nothing left to grow
+  int64_t steps = 0;         // search-line steps (pixels drawn, corner pixels included)
+  int64_t intersections = 0; // admissible hits reported by the index
+  uint32_t collinearities = 0;
+  uint32_t l_junctions = 0;
+  uint32_t t_junctions = 0;
+  uint32_t lines = 0;        // after splits
+  uint32_t splits = 0;
+  uint32_t search_lines = 0;
+  uint32_t growable = 0;     // search lines that can still grow
+  std::size_t index_bytes = 0;
+  double elapsed_ms = 0;     // wall clock of the last Run()
+};
+
+struct JunctionEvent {
+  JunctionType type;
+  uint32_t id;  // in the type's store
+};
+// Sees every new junction as it is created (in creation order), between growth steps.
+using JunctionObserver = std::function<void(const JunctionEvent&)>;
+
+class LineGrouper {
+ public:
+  // Copies the frame's lines and registers their search lines. Edgels are read from
+  // `segments` (for refitting split pieces), which must outlive the grouper's use.
+  void Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
+               const LowLevelSummary& low_level, const LineGroupingOptions& options);
+
+  // Grows until the budget is spent or nothing can grow. Cycles count across calls.
+  const LineGroupingSummary& Run(const Budget& budget, const JunctionObserver& observer = {});
+
+  const LineStore& lines() const { return lines_; }
+  const CollinearityStore& collinearities() const { return coll_; }
+  const LJunctionStore& l_junctions() const { return ljct_; }
+  const TJunctionStore& t_junctions() const { return tjct_; }
+  const SearchLineStore& search_lines() const { return search_; }
+  const LineGroupingSummary& summary() const { return summary_; }
+  // The original line a piece came from (itself when never split).
+  LineId original(LineId piece) const { return LineId(original_[piece.value]); }
+
+ private:
+  struct Vec {
+    double x, y;
+  };
+  Vec Point(uint32_t line, int end) const;
+  Vec Dir(uint32_t line) const;
+  Vec Tangent(uint32_t line, int end) const;  // outward unit tangent at the end
+  uint32_t PieceAt(uint32_t original, int end) const;
+
+  // Growth policy.
+  uint64_t NextRandom();
+  double Uniform();                 // [0, 1)
+  uint32_t UniformInt(uint32_t n);  // [0, n)
+  uint32_t ExpSelect(uint32_t max);
+  int ChooseEnd(uint32_t original);
+  void FollowEnd(uint32_t& original, int& end);
+  void Cycle();
+  void Grow(SearchLineId id);
+
+  // Junctions.
+  void Classify(SearchLineId growing, SearchLineId hit);
+  bool CreateCollinearity(uint32_t i, int ei, uint32_t j, int ej, bool inform);
+  bool CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform);
+  void CreateT(uint32_t pole_original, int pole_end, uint32_t bar_original);
+  void OrdinaryJunction(uint32_t i, int ei, uint32_t j, int ej);
+  uint32_t Split(uint32_t piece, uint32_t edgel);
+  void Refit(uint32_t line);
+  double Accidentalness(double x) const;  // 1 - exp(-x), clamped to [tiny, 1]
+  void Inform(JunctionType t, uint32_t id);
+
+  LineGroupingOptions options_;
+  const EdgeSegmentStore* segments_ = nullptr;
+  int width_ = 0;
+  int height_ = 0;
+  double area_ = 1;
+  double p_e_ = 0;
+  LineStore lines_;
+  std::vector<uint32_t> original_;     // per piece: the original line
+  std::vector<uint32_t> next_piece_;   // per piece: next piece along the chain, or kNone
+  // Original lines, most significant first; the first active_ can still grow.
+  std::vector<uint32_t> rank_;
+  uint32_t active_ = 0;
+  std::vector<uint8_t> growing_;  // per original line: its search lines that can still grow
+  uint32_t originals_ = 0;
+  SearchLineStore search_;
+  SearchLineIndex index_;
+  CollinearityStore coll_;
+  LJunctionStore ljct_;
+  TJunctionStore tjct_;
+  LineEndLinks links_;
+  std::vector<SearchLineId> hits_;
+  uint64_t rng_state_ = 0;
+  const JunctionObserver* observer_ = nullptr;
+  LineGroupingSummary summary_;
+};
+
+}  // namespace gestalt

@@ -1,0 +1,22 @@
+#include "engine/search_index.h"
+
+#include <algorithm>
+
+namespace gestalt {
+
+void SearchLineIndex::Prepare(int width, int height, uint32_t capacity) {
+  GESTALT_CHECK(width >= 0 && height >= 0);
+  width_ = width;
+  height_ = height;
+  const std::size_t cell = std::size_t{1} << kCellShift;
+  cells_x_ = (static_cast<std::size_t>(width) + cell - 1) >> kCellShift;
+  const std::size_t cells_y = (static_cast<std::size_t>(height) + cell - 1) >> kCellShift;
+  capacity_ = capacity;
+  words_per_cell_ = std::max<uint32_t>(1, (capacity + 63) / 64);
+  summary_per_cell_ = (words_per_cell_ + 63) / 64;
+  const std::size_t cells = cells_x_ * cells_y;
+  bits_.assign(cells * words_per_cell_, 0);
+  summary_.assign(cells * summary_per_cell_, 0);
+}
+
+}  // namespace gestalt
