@@ -86,11 +86,11 @@ class LineEndLinks {
  public:
   struct Link {
     JunctionType type;
-    uint8_t side;          // L: the side (LEFT / RIGHT arm) this end takes; else 0
-    uint8_t partner_end;   // the other line's end at the junction
-    uint32_t junction;     // id in the type's store
-    uint32_t partner;      // the other line (T: for the pole, the left bar)
-    uint32_t next;         // next link of the same end, kNone at the tail
+    uint8_t side;         // L: the side (LEFT / RIGHT arm) this end takes; else 0
+    uint8_t partner_end;  // the other line's end at the junction
+    uint32_t junction;    // id in the type's store
+    uint32_t partner;     // the other line (T: for the pole, the left bar)
+    uint32_t next;        // next link of the same end, kNone at the tail
   };
   static constexpr uint32_t kNone = 0xFFFFFFFFu;
 

@@ -112,24 +112,23 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
     const int32_t edge_len = std::max(std::abs(ex - sx), std::abs(ey - sy)) + 1;
     const SearchLineId e = search_.Append(OwnerType::kLine, i, SearchKind::kEdge, edge, edge_len);
     for (int32_t k = 0; k < edge_len; ++k) {
-      const int64_t m = edge.Minor(k);
-      int32_t x, y;
-      if (k > 0 && m != edge.Minor(k - 1)) {
-        edge.PixelAt(k - 1, m, x, y);
-        if (x >= 0 && y >= 0 && x < width_ && y < height_) index_.Record(e, x, y);
+      int32_t xs[2], ys[2];
+      const int n_px = edge.StepPixels(k, xs, ys);
+      for (int q = 0; q < n_px; ++q) {
+        if (xs[q] >= 0 && ys[q] >= 0 && xs[q] < width_ && ys[q] < height_) {
+          index_.Record(e, xs[q], ys[q]);
+        }
       }
-      edge.PixelAt(k, m, x, y);
-      if (x >= 0 && y >= 0 && x < width_ && y < height_) index_.Record(e, x, y);
     }
     search_.set_drawn(e, edge_len);
     // Tangents run to the image border (L0/L1 length 1000); the Bresenham step clips them.
     const int32_t far = static_cast<int32_t>(border);
-    const auto normal_len = static_cast<int32_t>(
-        std::max(1.0, std::ceil(options_.normal_length_factor * len)));
+    const auto normal_len =
+        static_cast<int32_t>(std::max(1.0, std::ceil(options_.normal_length_factor * len)));
     search_.Append(OwnerType::kLine, i, SearchKind::kTangentStart,
                    DenseLine::Make(sx, sy, -dx, -dy), far);
-    search_.Append(OwnerType::kLine, i, SearchKind::kTangentEnd,
-                   DenseLine::Make(ex, ey, dx, dy), far);
+    search_.Append(OwnerType::kLine, i, SearchKind::kTangentEnd, DenseLine::Make(ex, ey, dx, dy),
+                   far);
     // Left normal (-dy, dx), right normal (dy, -dx) (engine/search_lines.h).
     search_.Append(OwnerType::kLine, i, SearchKind::kNormalLeftStart,
                    DenseLine::Make(sx, sy, -dy, dx), normal_len);
@@ -221,8 +220,8 @@ void LineGrouper::FollowEnd(uint32_t& original, int& end) {
     const int nt = links_.has_t(piece, end) ? 1 : 0;
     const int n_self = 1 + nt;
     const int n_hop = std::max(0, nc + nl - 2 * nt);
-    if (n_hop == 0 || static_cast<int>(UniformInt(static_cast<uint32_t>(n_self + n_hop))) <
-                          n_self) {
+    if (n_hop == 0 ||
+        static_cast<int>(UniformInt(static_cast<uint32_t>(n_self + n_hop))) < n_self) {
       return;
     }
     // Hop: one of the collinearities / L-junctions at this end, uniformly, then continue from
@@ -230,8 +229,7 @@ void LineGrouper::FollowEnd(uint32_t& original, int& end) {
     uint32_t pick = UniformInt(static_cast<uint32_t>(nc + nl));
     uint32_t partner = kNone;
     int partner_end = 0;
-    for (uint32_t i = links_.head(piece, end); i != LineEndLinks::kNone;
-         i = links_.link(i).next) {
+    for (uint32_t i = links_.head(piece, end); i != LineEndLinks::kNone; i = links_.link(i).next) {
       const auto& l = links_.link(i);
       if (l.type == JunctionType::kT) continue;
       if (pick-- == 0) {
@@ -305,25 +303,23 @@ void LineGrouper::Cycle() {
 void LineGrouper::Grow(SearchLineId id) {
   const DenseLine& line = search_.line(id);
   const int32_t k = search_.drawn(id);
-  const int64_t m = line.Minor(k);
-  int32_t x, y;
-  line.PixelAt(k, m, x, y);
+  int32_t xs[2], ys[2];
+  const int n_px = line.StepPixels(k, xs, ys);
+  // The step's own pixel leaves the image: the search line is clipped here (a corner pixel
+  // before it is then outside too, or on the last column/row already drawn).
+  const int32_t x = xs[n_px - 1], y = ys[n_px - 1];
   if (x < 0 || y < 0 || x >= width_ || y >= height_) {
-    search_.set_limit(id, k);  // clipped at the image border
+    search_.set_limit(id, k);
     --summary_.growable;
     --growing_[search_.owner(id)];
     return;
   }
   hits_.clear();
   const auto collect = [&](SearchLineId j) { hits_.push_back(j); };
-  if (k > 0 && m != line.Minor(k - 1)) {
-    int32_t cx, cy;
-    line.PixelAt(k - 1, m, cx, cy);  // the dense line's corner pixel
-    index_.Draw(search_, id, cx, cy, collect);
+  for (int q = 0; q < n_px; ++q) {
+    index_.Draw(search_, id, xs[q], ys[q], collect);
     ++summary_.steps;
   }
-  index_.Draw(search_, id, x, y, collect);
-  ++summary_.steps;
   search_.set_drawn(id, k + 1);
   if (!search_.CanGrow(id)) {
     --summary_.growable;
@@ -355,8 +351,9 @@ const LineGroupingSummary& LineGrouper::Run(const Budget& budget,
       break;
     }
     if (budget.ms >= 0 && (summary_.cycles - first) % kClockStride == 0) {
-      const double ms = std::chrono::duration<double, std::milli>(
-                            std::chrono::steady_clock::now() - start).count();
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
       if (ms >= budget.ms) {
         summary_.stop = StopReason::kTime;
         break;
@@ -467,10 +464,9 @@ bool LineGrouper::CreateCollinearity(uint32_t i, int ei, uint32_t j, int ej, boo
   const double sig = std::max(-std::log(acc), kMinSig);
   const uint32_t ls[2] = {i, j};
   const uint8_t es[2] = {static_cast<uint8_t>(ei), static_cast<uint8_t>(ej)};
-  const CollinearityId id = coll_.Append(ls, es, static_cast<float>((p0.x + p1.x) / 2),
-                                         static_cast<float>((p0.y + p1.y) / 2),
-                                         static_cast<float>(gap), static_cast<float>(acc),
-                                         static_cast<float>(sig));
+  const CollinearityId id = coll_.Append(
+      ls, es, static_cast<float>((p0.x + p1.x) / 2), static_cast<float>((p0.y + p1.y) / 2),
+      static_cast<float>(gap), static_cast<float>(acc), static_cast<float>(sig));
   links_.Add(i, ei, {JunctionType::kCollinearity, 0, static_cast<uint8_t>(ej), id.value, j, 0});
   links_.Add(j, ej, {JunctionType::kCollinearity, 0, static_cast<uint8_t>(ei), id.value, i, 0});
   if (inform) Inform(JunctionType::kCollinearity, id.value);
@@ -508,8 +504,8 @@ bool LineGrouper::CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform) {
   const uint32_t ls[2] = {left, right};
   const uint8_t es[2] = {static_cast<uint8_t>(left_end), static_cast<uint8_t>(right_end)};
   const LJunctionId id =
-      ljct_.Append(ls, es, static_cast<float>(cx), static_cast<float>(cy),
-                   static_cast<float>(r), static_cast<float>(acc), static_cast<float>(sig));
+      ljct_.Append(ls, es, static_cast<float>(cx), static_cast<float>(cy), static_cast<float>(r),
+                   static_cast<float>(acc), static_cast<float>(sig));
   links_.Add(left, left_end,
              {JunctionType::kL, 0, static_cast<uint8_t>(right_end), id.value, right, 0});
   links_.Add(right, right_end,
@@ -589,8 +585,7 @@ void LineGrouper::CreateT(uint32_t pole_original, int pole_end, uint32_t bar_ori
 
 uint32_t LineGrouper::Split(uint32_t piece, uint32_t edgel) {
   const LineId old_id(piece);
-  const LineId new_id =
-      lines_.Append(lines_.segment(old_id), edgel, lines_.last_edgel(old_id));
+  const LineId new_id = lines_.Append(lines_.segment(old_id), edgel, lines_.last_edgel(old_id));
   const uint32_t fresh = new_id.value;
   original_.push_back(original_[piece]);
   next_piece_.push_back(next_piece_[piece]);
@@ -607,7 +602,8 @@ uint32_t LineGrouper::Split(uint32_t piece, uint32_t edgel) {
     const auto link = links_.link(l);
     const auto relink = [&](auto& store, auto id, int slots) {
       for (int k = 0; k < slots; ++k) {
-        if (store.line(id, k).value == piece && store.end(id, k) == 1) store.set_line(id, k, new_id);
+        if (store.line(id, k).value == piece && store.end(id, k) == 1)
+          store.set_line(id, k, new_id);
       }
     };
     switch (link.type) {

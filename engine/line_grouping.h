@@ -61,19 +61,19 @@ const char* StopReasonName(StopReason r);
 
 struct LineGroupingSummary {
   StopReason stop = StopReason::kExhausted;
-  int64_t cycles = 0;        // growth cycles run so far (all Run() calls)
-  int64_t idle_cycles = 0;   // cycles whose chosen end had nothing left to grow
-  int64_t steps = 0;         // search-line steps (pixels drawn, corner pixels included)
-  int64_t intersections = 0; // admissible hits reported by the index
+  int64_t cycles = 0;         // growth cycles run so far (all Run() calls)
+  int64_t idle_cycles = 0;    // cycles whose chosen end had nothing left to grow
+  int64_t steps = 0;          // search-line steps (pixels drawn, corner pixels included)
+  int64_t intersections = 0;  // admissible hits reported by the index
   uint32_t collinearities = 0;
   uint32_t l_junctions = 0;
   uint32_t t_junctions = 0;
-  uint32_t lines = 0;        // after splits
+  uint32_t lines = 0;  // after splits
   uint32_t splits = 0;
   uint32_t search_lines = 0;
-  uint32_t growable = 0;     // search lines that can still grow
+  uint32_t growable = 0;  // search lines that can still grow
   std::size_t index_bytes = 0;
-  double elapsed_ms = 0;     // wall clock of the last Run()
+  double elapsed_ms = 0;  // wall clock of the last Run()
 };
 
 struct JunctionEvent {
@@ -139,8 +139,8 @@ class LineGrouper {
   double area_ = 1;
   double p_e_ = 0;
   LineStore lines_;
-  std::vector<uint32_t> original_;     // per piece: the original line
-  std::vector<uint32_t> next_piece_;   // per piece: next piece along the chain, or kNone
+  std::vector<uint32_t> original_;    // per piece: the original line
+  std::vector<uint32_t> next_piece_;  // per piece: next piece along the chain, or kNone
   // Original lines, most significant first; the first active_ can still grow.
   std::vector<uint32_t> rank_;
   uint32_t active_ = 0;

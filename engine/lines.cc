@@ -57,9 +57,9 @@ void LineStore::Compact(const std::vector<uint8_t>& keep) {
 }
 
 std::vector<std::size_t> LineStore::ColumnSizes() const {
-  return {x1_.size(),      y1_.size(),      x2_.size(),          y2_.size(),
-          length_.size(),  significance_.size(), segment_.size(), first_edgel_.size(),
-          last_edgel_.size()};
+  return {x1_.size(),      y1_.size(),          x2_.size(),
+          y2_.size(),      length_.size(),      significance_.size(),
+          segment_.size(), first_edgel_.size(), last_edgel_.size()};
 }
 
 }  // namespace gestalt

@@ -14,6 +14,7 @@ Status LowLevelOptions::Validate() const {
   if (!(edges.low_ratio > 0 && edges.low_ratio <= 1))
     return InvalidArgument("edges.low_ratio must be in (0, 1]");
   if (!(edges.min_high_grey >= 0)) return InvalidArgument("edges.min_high_grey must be >= 0");
+  if (!(edges.noise_sigmas >= 0)) return InvalidArgument("edges.noise_sigmas must be >= 0");
   if (!(edges.min_magnitude_grey >= 0))
     return InvalidArgument("edges.min_magnitude_grey must be >= 0");
   if (edges.min_chain_edgels < 2) return InvalidArgument("edges.min_chain_edgels must be >= 2");
@@ -69,9 +70,8 @@ void LowLevelFrame::LinkEdges(const LowLevelOptions& options) {
   summary_.segments = segments_.Size();
   const double area = std::max(1.0, static_cast<double>(width_) * height_);
   summary_.p_e = summary_.edgels / area;
-  summary_.p_ee = summary_.segments == 0
-                      ? 0.0
-                      : 1.0 - static_cast<double>(summary_.segments) / summary_.edgels;
+  summary_.p_ee =
+      summary_.segments == 0 ? 0.0 : 1.0 - static_cast<double>(summary_.segments) / summary_.edgels;
   breaks_.resize(summary_.edgels);
 }
 
@@ -144,7 +144,8 @@ void LowLevelFrame::FinishLines(const LowLevelOptions& options) {
   for (uint32_t l = 0; l < lines_.Size(); ++l) {
     const LineId id(l);
     keep_[l] = lines_.length(id) >= options.lines.min_length_px;
-    lines_.set_significance(id, static_cast<float>(-lines_.edgel_count(id) * log_pee));
+    lines_.set_significance(
+        id, static_cast<float>(-static_cast<double>(lines_.edgel_count(id)) * log_pee));
   }
   lines_.Compact(keep_);
   summary_.lines = lines_.Size();

@@ -36,8 +36,7 @@ class SearchLineIndex {
   // line j != id of another owner that has drawn (x, y) and whose kind is admissible with
   // id's, in increasing order of j. Then records id in the pixel's cell.
   template <typename OnHit>
-  void Draw(const SearchLineStore& lines, SearchLineId id, int32_t x, int32_t y,
-            OnHit&& on_hit) {
+  void Draw(const SearchLineStore& lines, SearchLineId id, int32_t x, int32_t y, OnHit&& on_hit) {
     const std::size_t cell = Cell(x, y);
     uint64_t* words = bits_.data() + cell * words_per_cell_;
     uint64_t* summary = summary_.data() + cell * summary_per_cell_;

@@ -52,6 +52,19 @@ struct DenseLine {
     y = static_cast<int32_t>(y0 + (x_major ? b : a));
   }
 
+  // The pixels drawn by step k (k >= 0): the corner pixel first when the minor coordinate
+  // changes, then pixel k. Returns how many (1 or 2).
+  int StepPixels(int64_t k, int32_t (&xs)[2], int32_t (&ys)[2]) const {
+    const int64_t m = Minor(k);
+    int n = 0;
+    if (k > 0 && m != Minor(k - 1)) {
+      PixelAt(k - 1, m, xs[0], ys[0]);
+      n = 1;
+    }
+    PixelAt(k, m, xs[n], ys[n]);
+    return n + 1;
+  }
+
   // True when m(i) == t, tested without a division: 2 dmaj t <= 2 i dmin + dmaj < 2 dmaj (t+1).
   bool HasMinor(int64_t i, int64_t t) const {
     const int64_t v = 2 * i * dmin + dmaj;

@@ -54,9 +54,9 @@ inline Offset GradientSector(int32_t gx, int32_t gy) {
 
 // Vertical 5-tap passes of one row: smoothing into vs, derivative into vd.
 GESTALT_ROW_KERNEL void VerticalPass(const uint8_t* __restrict r0, const uint8_t* __restrict r1,
-                  const uint8_t* __restrict r2, const uint8_t* __restrict r3,
-                  const uint8_t* __restrict r4, int16_t* __restrict vs, int16_t* __restrict vd,
-                  int w) {
+                                     const uint8_t* __restrict r2, const uint8_t* __restrict r3,
+                                     const uint8_t* __restrict r4, int16_t* __restrict vs,
+                                     int16_t* __restrict vd, int w) {
   for (int x = 0; x < w; ++x) {
     const int a = r0[x], b = r1[x], c = r2[x], d = r3[x], e = r4[x];
     vs[x] = static_cast<int16_t>(a + 4 * b + 6 * c + 4 * d + e);
@@ -182,12 +182,11 @@ void ComputeGradientRows(ImageView<const uint8_t> gray, RowRange rows, EdgeScrat
   }
 }
 
-MaximaStats SuppressNonMaximaRows(RowRange rows, const EdgeOptions& options,
-                                  EdgeScratch& scratch) {
+MaximaStats SuppressNonMaximaRows(RowRange rows, const EdgeOptions& options, EdgeScratch& scratch) {
   const int w = scratch.width;
   const int h = scratch.height;
-  const int32_t floor_mag = static_cast<int32_t>(
-      std::max(1.0f, options.min_magnitude_grey * kGradientScale));
+  const int32_t floor_mag =
+      static_cast<int32_t>(std::max(1.0f, options.min_magnitude_grey * kGradientScale));
   MaximaStats stats;
   for (int y = rows.begin; y < rows.end; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
@@ -248,7 +247,6 @@ constexpr int kNeighbourDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
 constexpr float kInvSqrt2 = 0.70710678f;
 constexpr float kNeighbourUx[8] = {1, kInvSqrt2, 0, -kInvSqrt2, -1, -kInvSqrt2, 0, kInvSqrt2};
 constexpr float kNeighbourUy[8] = {0, kInvSqrt2, 1, kInvSqrt2, 0, -kInvSqrt2, -1, -kInvSqrt2};
-
 
 // Sorts the maxima of one row by the thresholds (vectorised; no branches).
 void ClassifyRow(const uint16_t* __restrict mag, uint8_t* __restrict state, int n, uint16_t low,

@@ -37,8 +37,8 @@ struct EdgeOptions {
   // Low threshold = low_ratio x high. Reference 2.1 uses 1/10; with the lower high threshold,
   // 1/2 keeps chains from wandering into texture (York Urban: precision +2 points).
   float low_ratio = 0.5f;
-  // Floor for the high threshold, as a step contrast in grey levels: keeps flat or nearly flat images
-  // from turning sensor and JPEG noise into edges (LSD's quantisation-noise bound is ~5.2).
+  // Floor for the high threshold, as a step contrast in grey levels: keeps flat or nearly flat
+  // images from turning sensor and JPEG noise into edges (LSD's quantisation-noise bound is ~5.2).
   float min_high_grey = 4.0f;
   // Floor for the high threshold in units of the gradient noise sigma, estimated from the
   // lower quartile of the magnitudes (the Rayleigh quartile is 0.759 sigma). Pure Gaussian
@@ -57,12 +57,12 @@ struct EdgeOptions {
 struct EdgeScratch {
   int width = 0;
   int height = 0;
-  std::vector<int16_t> gx;       // d/dx, kGradientScale x grey level per pixel
-  std::vector<int16_t> gy;       // d/dy
-  std::vector<uint16_t> mag;     // rounded |g|
-  std::vector<uint8_t> state;    // per pixel: see EdgelState in edges.cc
-  std::vector<int32_t> stack;    // linking work list (pixel indices), width x height
-  std::vector<int32_t> walk;     // one walk direction of the current chain (pixel indices)
+  std::vector<int16_t> gx;     // d/dx, kGradientScale x grey level per pixel
+  std::vector<int16_t> gy;     // d/dy
+  std::vector<uint16_t> mag;   // rounded |g|
+  std::vector<uint8_t> state;  // per pixel: see EdgelState in edges.cc
+  std::vector<int32_t> stack;  // linking work list (pixel indices), width x height
+  std::vector<int32_t> walk;   // one walk direction of the current chain (pixel indices)
   void Reserve(int w, int h);
 };
 
@@ -100,8 +100,7 @@ void ComputeGradientRows(ImageView<const uint8_t> gray, RowRange rows, EdgeScrat
 
 // Marks the local maxima of |g| along the gradient direction in rows `rows` (needs the
 // gradient of rows rows.begin-1 .. rows.end). Returns the band's statistics.
-MaximaStats SuppressNonMaximaRows(RowRange rows, const EdgeOptions& options,
-                                  EdgeScratch& scratch);
+MaximaStats SuppressNonMaximaRows(RowRange rows, const EdgeOptions& options, EdgeScratch& scratch);
 
 // The automatic thresholds of reference 2.1 from the pooled statistics.
 HysteresisThresholds ComputeThresholds(const MaximaStats& stats, const EdgeOptions& options);

@@ -25,8 +25,8 @@ struct ImageView {
   ImageView(T* d, int w, int h) : ImageView(d, w, h, w) {}
   // A view of mutable pixels converts to a view of const pixels.
   template <typename U>
-    requires std::is_same_v<const U, T>
-  ImageView(const ImageView<U>& o)  // NOLINT(google-explicit-constructor)
+  requires std::is_same_v<const U, T> ImageView(
+      const ImageView<U>& o)  // NOLINT(google-explicit-constructor)
       : data(o.data), width(o.width), height(o.height), stride(o.stride) {}
 
   bool empty() const { return width <= 0 || height <= 0; }

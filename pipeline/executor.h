@@ -6,11 +6,11 @@
 // OpenCV's own thread pool is capped to 1 inside our work (see SetOpenCvThreads in the .cc).
 #pragma once
 
-#include <memory>
-
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+
+#include <memory>
 
 namespace gestalt {
 

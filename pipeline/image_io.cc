@@ -4,17 +4,16 @@
 #include <array>
 #include <cctype>
 #include <fstream>
-#include <string>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 namespace gestalt {
 namespace {
 
-constexpr std::array<const char*, 12> kImageExtensions = {
-    ".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm", ".pnm", ".pbm",
-    ".jpe"};
+constexpr std::array<const char*, 12> kImageExtensions = {".png", ".jpg",  ".jpeg", ".bmp",
+                                                          ".tif", ".tiff", ".webp", ".pgm",
+                                                          ".ppm", ".pnm",  ".pbm",  ".jpe"};
 
 uint32_t BigEndian32(const uint8_t* p) {
   return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
@@ -89,13 +88,13 @@ Status CheckBmp(const std::vector<uint8_t>& b, HeaderInfo& info) {
 
 Status CheckSize(int64_t w, int64_t h, const ImageLimits& limits) {
   if (w <= 0 || h <= 0) {
-    return InvalidArgument("image has zero size (" + std::to_string(w) + "x" +
-                           std::to_string(h) + ")");
+    return InvalidArgument("image has zero size (" + std::to_string(w) + "x" + std::to_string(h) +
+                           ")");
   }
   if (w > limits.max_side || h > limits.max_side || w * h > limits.max_pixels) {
     return Unsupported("image is " + std::to_string(w) + "x" + std::to_string(h) +
-                       ", over the limit of " + std::to_string(limits.max_pixels) +
-                       " pixels / " + std::to_string(limits.max_side) + " px per side");
+                       ", over the limit of " + std::to_string(limits.max_pixels) + " pixels / " +
+                       std::to_string(limits.max_side) + " px per side");
   }
   return Status::Ok();
 }
@@ -117,8 +116,7 @@ bool ClaimsSignedFormat(const std::filesystem::path& path) {
 
 bool HasImageExtension(const std::filesystem::path& path) {
   const std::string ext = LowerExtension(path);
-  return std::find(kImageExtensions.begin(), kImageExtensions.end(), ext) !=
-         kImageExtensions.end();
+  return std::find(kImageExtensions.begin(), kImageExtensions.end(), ext) != kImageExtensions.end();
 }
 
 Status ReadImageFile(const std::filesystem::path& path, const ImageLimits& limits,
@@ -148,8 +146,8 @@ Status ReadImageFile(const std::filesystem::path& path, const ImageLimits& limit
   } else if (ClaimsSignedFormat(path)) {
     // A .png / .jpg / .bmp whose bytes are not that format (a text file, say) is rejected
     // without handing it to a decoder.
-    return Unsupported("not an image: contents do not match the " +
-                       path.extension().string() + " file signature");
+    return Unsupported("not an image: contents do not match the " + path.extension().string() +
+                       " file signature");
   }
   if (!header.ok()) return header;
   if (info.known) {

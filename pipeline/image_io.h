@@ -9,9 +9,8 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "engine/status.h"
 #include "kernels/image_view.h"

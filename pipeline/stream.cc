@@ -1,9 +1,9 @@
 #include "pipeline/stream.h"
 
+#include <tbb/flow_graph.h>
+
 #include <algorithm>
 #include <exception>
-
-#include <tbb/flow_graph.h>
 
 #include "pipeline/executor.h"
 #include "pipeline/image_io.h"
@@ -46,8 +46,7 @@ void StreamProcessor::Process(Frame& frame, const LoadFn& load) {
     if (!frame.status.ok()) return;
     RunLowLevel(ViewOf(frame.gray), options_.low_level, impl_->executor, frame.low_level);
     frame.detect_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count();
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   } catch (const std::exception& e) {
     frame.status = DataLoss(std::string("internal error: ") + e.what());
   }
@@ -62,9 +61,9 @@ void StreamProcessor::Group(Frame& frame) {
     Budget budget = options_.budget;
     if (budget.ms >= 0) budget.ms = std::max(0.0, budget.ms - frame.detect_ms);
     frame.grouper.Run(budget);
-    frame.total_ms = frame.detect_ms + std::chrono::duration<double, std::milli>(
-                                           std::chrono::steady_clock::now() - start)
-                                           .count();
+    frame.total_ms =
+        frame.detect_ms +
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   } catch (const std::exception& e) {
     frame.status = DataLoss(std::string("internal error: ") + e.what());
   }
@@ -102,20 +101,19 @@ void StreamProcessor::Run(std::size_t count, const LoadFn& load, const SinkFn& s
       return next++;
     });
     flow::limiter_node<std::size_t> limiter(g, slots);
-    flow::function_node<std::size_t, std::size_t> process(
-        g, flow::unlimited, [&](std::size_t i) {
-          Frame& f = slot(i);
-          f.index = i;
-          Process(f, load);
-          return i;
-        });
+    flow::function_node<std::size_t, std::size_t> process(g, flow::unlimited, [&](std::size_t i) {
+      Frame& f = slot(i);
+      f.index = i;
+      Process(f, load);
+      return i;
+    });
     flow::sequencer_node<std::size_t> order(g, [](std::size_t i) { return i; });
-    flow::function_node<std::size_t, flow::continue_msg> output(
-        g, flow::serial, [&](std::size_t i) {
-          Group(slot(i));
-          deliver(slot(i));
-          return flow::continue_msg();
-        });
+    flow::function_node<std::size_t, flow::continue_msg> output(g, flow::serial,
+                                                                [&](std::size_t i) {
+                                                                  Group(slot(i));
+                                                                  deliver(slot(i));
+                                                                  return flow::continue_msg();
+                                                                });
     flow::make_edge(input, limiter);
     flow::make_edge(limiter, process);
     flow::make_edge(process, order);

@@ -15,9 +15,8 @@
 #include <chrono>
 #include <cstddef>
 #include <functional>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "engine/line_grouping.h"
 #include "engine/low_level.h"

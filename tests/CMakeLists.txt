@@ -1,1 +1,64 @@
+# The test suite: one binary per unit, CTest names mirror the folders ("engine/low_level_test"),
+# so `ctest -R engine/` selects a layer. Shared research data is optional: tests that need it
+# skip when GESTALT_SHARED_DIR does not hold it.
 
+# Helpers every test may use: synthetic images, temporary folders, shared-data lookup.
+add_library(gestalt_test_support STATIC
+  support/image_files.cc
+  support/synthetic_images.cc
+  support/shared_data.cc
+  support/temp_dir.cc)
+target_include_directories(gestalt_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gestalt_test_support PUBLIC gestalt::engine opencv_core opencv_imgproc
+                                                  opencv_imgcodecs)
+gestalt_set_warnings(gestalt_test_support)
+
+# --- kernels ---
+gestalt_add_test(kernels edges_test
+  SOURCES kernels/edges_test.cc
+  DEPS gestalt::kernels gestalt_test_support)
+gestalt_add_test(kernels lines_test
+  SOURCES kernels/lines_test.cc
+  DEPS gestalt::kernels)
+
+# --- engine ---
+gestalt_add_test(engine ids_test
+  SOURCES engine/ids_test.cc
+  DEPS gestalt::engine)
+gestalt_add_test(engine lines_test
+  SOURCES engine/lines_test.cc
+  DEPS gestalt::engine gestalt_test_support)
+gestalt_add_test(engine low_level_test
+  SOURCES engine/low_level_test.cc
+  DEPS gestalt::engine gestalt_test_support)
+# The allocation hook replaces the global operator new: it is linked into this binary only.
+gestalt_add_test(engine low_level_alloc_test
+  SOURCES engine/low_level_alloc_test.cc support/allocation_counter.cc
+  DEPS gestalt::engine gestalt_test_support)
+
+# --- pipeline ---
+gestalt_add_test(pipeline image_io_test
+  SOURCES pipeline/image_io_test.cc
+  DEPS gestalt::pipeline gestalt_test_support opencv_imgcodecs)
+gestalt_add_test(pipeline low_level_stage_test
+  SOURCES pipeline/low_level_stage_test.cc
+  DEPS gestalt::pipeline gestalt_test_support)
+gestalt_add_test(pipeline stream_test
+  SOURCES pipeline/stream_test.cc
+  DEPS gestalt::pipeline gestalt_test_support)
+
+# --- tools: the built `gestalt` binary, run as a user would ---
+gestalt_add_test(tools detect_command_test
+  SOURCES tools/detect_command_test.cc
+  DEPS gestalt_test_support nlohmann_json::nlohmann_json opencv_imgcodecs)
+target_compile_definitions(tools_detect_command_test PRIVATE
+  GESTALT_BINARY="$<TARGET_FILE:gestalt>")
+add_dependencies(tools_detect_command_test gestalt)
+
+# Format check over every C++ file of ours; skipped (exit 77) when clang-format is absent.
+find_program(GESTALT_CLANG_FORMAT NAMES clang-format clang-format-19 clang-format-18
+             clang-format-17 clang-format-16 clang-format-15 clang-format-14)
+add_test(NAME tools/clang_format
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_format.sh "${GESTALT_CLANG_FORMAT}"
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools/clang_format PROPERTIES SKIP_RETURN_CODE 77 LABELS "tools;format")

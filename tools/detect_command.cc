@@ -108,10 +108,11 @@ int RunDetect(const DetectOptions& options) {
     }
     const LowLevelSummary& summary = frame.low_level.summary();
     if (summary.width < 2 * kGradientBorder + 1 || summary.height < 2 * kGradientBorder + 1) {
-      std::fprintf(stderr, "gestalt: warning: %s: %dx%d is smaller than the %dx%d gradient "
-                   "support; no edges can be found\n", job.path.string().c_str(),
-                   summary.width, summary.height, 2 * kGradientBorder + 1,
-                   2 * kGradientBorder + 1);
+      std::fprintf(stderr,
+                   "gestalt: warning: %s: %dx%d is smaller than the %dx%d gradient "
+                   "support; no edges can be found\n",
+                   job.path.string().c_str(), summary.width, summary.height,
+                   2 * kGradientBorder + 1, 2 * kGradientBorder + 1);
     }
     total_ms += frame.total_ms;
     const LineGrouper& grouper = frame.grouper;
@@ -149,8 +150,10 @@ int RunDetect(const DetectOptions& options) {
   processor.Run(jobs.size(), load, sink);
   if (!options.quiet) {
     const std::size_t ok = jobs.size() - static_cast<std::size_t>(failures);
-    std::fprintf(stderr, "gestalt: %zu of %zu images processed (%d failed), mean %.2f ms/image, "
-                 "%d thread%s\n", ok, jobs.size(), failures, ok ? total_ms / static_cast<double>(ok) : 0.0,
+    std::fprintf(stderr,
+                 "gestalt: %zu of %zu images processed (%d failed), mean %.2f ms/image, "
+                 "%d thread%s\n",
+                 ok, jobs.size(), failures, ok ? total_ms / static_cast<double>(ok) : 0.0,
                  processor.threads(), processor.threads() == 1 ? "" : "s");
   }
   return failures == 0 ? 0 : 1;

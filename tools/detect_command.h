@@ -8,21 +8,21 @@
 #include <vector>
 
 #include "pipeline/image_io.h"
-#include "tools/result_writer.h"
 #include "pipeline/stream.h"
+#include "tools/result_writer.h"
 
 namespace gestalt {
 
 struct DetectOptions {
-  std::vector<std::string> inputs;       // image files or folders (not recursive)
+  std::vector<std::string> inputs;                   // image files or folders (not recursive)
   std::optional<std::filesystem::path> out_dir;      // DIR/<stem>.json
   std::optional<std::filesystem::path> overlay_dir;  // DIR/<stem>.png
-  int threads = 0;                       // 0: all hardware threads
-  double budget_ms = 100;                // per image: grey + low-level + grouping (wall clock)
-  int64_t budget_cycles = -1;            // growth cycles; >= 0 makes the run reproducible
-  uint64_t seed = 1;                     // growth-order seed
+  int threads = 0;                                   // 0: all hardware threads
+  double budget_ms = 100;      // per image: grey + low-level + grouping (wall clock)
+  int64_t budget_cycles = -1;  // growth cycles; >= 0 makes the run reproducible
+  uint64_t seed = 1;           // growth-order seed
   OverlayLayers overlay_layers;
-  bool quiet = false;                    // no per-image progress lines
+  bool quiet = false;  // no per-image progress lines
   ImageLimits limits;
   StreamOptions stream;
 };

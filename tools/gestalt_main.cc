@@ -9,9 +9,10 @@
 #endif
 
 int main(int argc, char** argv) {
-  CLI::App app{"gestalt: anytime perceptual grouping -- lines, junctions and basic 3D shapes "
-               "(cubes, cylinders, cones) in camera images.",
-               "gestalt"};
+  CLI::App app{
+      "gestalt: anytime perceptual grouping -- lines, junctions and basic 3D shapes "
+      "(cubes, cylinders, cones) in camera images.",
+      "gestalt"};
   app.set_version_flag("--version", std::string("gestalt ") + GESTALT_VERSION);
   app.require_subcommand(1);
 

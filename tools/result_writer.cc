@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <type_traits>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <type_traits>
 
 namespace gestalt {
 namespace {
@@ -166,8 +165,8 @@ Status WriteOverlay(const std::filesystem::path& path, const cv::Mat& image,
       const DenseLine& d = s.line(id);
       int32_t x, y;
       d.PixelAt(s.drawn(id) - 1, d.Minor(s.drawn(id) - 1), x, y);
-      const cv::Scalar colour = IsTangent(s.kind(id)) ? cv::Scalar(200, 120, 0)
-                                                      : cv::Scalar(120, 60, 120);
+      const cv::Scalar colour =
+          IsTangent(s.kind(id)) ? cv::Scalar(200, 120, 0) : cv::Scalar(120, 60, 120);
       cv::line(bgr, fixed(d.x0, d.y0), fixed(x, y), colour, 1, cv::LINE_8, kShift);
     }
   }
@@ -192,8 +191,8 @@ Status WriteOverlay(const std::filesystem::path& path, const cv::Mat& image,
       });
       for (std::size_t k = 0; k < order.size() && k < kMaxDrawn; ++k) {
         const auto id = typename std::decay_t<decltype(store)>::IdType(order[k]);
-        cv::circle(bgr, fixed(store.x(id), store.y(id)), radius << kShift, colour, 1,
-                   cv::LINE_AA, kShift);
+        cv::circle(bgr, fixed(store.x(id), store.y(id)), radius << kShift, colour, 1, cv::LINE_AA,
+                   kShift);
       }
     };
     draw(grouper->collinearities(), cv::Scalar(255, 120, 40), 2);

@@ -4,12 +4,11 @@
 #pragma once
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
 
 #include "engine/line_grouping.h"
 #include "engine/lines.h"

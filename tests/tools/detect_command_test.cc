@@ -1,0 +1,405 @@
+// End-to-end tests of the `gestalt` command line (tools/detect_command.h), run as a user runs
+// it: the built binary (GESTALT_BINARY, set by tests/CMakeLists.txt) in a temporary folder.
+// Bad inputs give one stderr line each, naming the file and the problem, without stopping the
+// other inputs; results follow shared/eval/README.md, and the line scorer accepts them.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/support/image_files.h"
+#include "tests/support/shared_data.h"
+#include "tests/support/synthetic_images.h"
+#include "tests/support/temp_dir.h"
+
+#ifndef GESTALT_BINARY
+#error "GESTALT_BINARY must name the built gestalt executable"
+#endif
+
+namespace gestalt {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ScopedTempDir;
+using testing::WriteBytes;
+
+std::string Quote(const std::string& arg) {
+  std::string q = "'";
+  for (const char c : arg) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty()) lines.push_back(line);
+  }
+  return lines;
+}
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+// Runs `program args...` through the shell, capturing stdout and stderr in `dir`.
+Result RunProgram(const std::string& program, const std::vector<std::string>& args,
+                  const ScopedTempDir& dir) {
+  std::string cmd = Quote(program);
+  for (const std::string& a : args) cmd.append(" ").append(Quote(a));
+  const fs::path out = dir.File("stdout.txt"), err = dir.File("stderr.txt");
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string.
+  cmd.append(" >").append(Quote(out.string()));
+  cmd.append(" 2>").append(Quote(err.string()));
+  cmd.append(" </dev/null");
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = ReadText(out);
+  r.err = ReadText(err);
+  return r;
+}
+
+Result RunGestalt(const std::vector<std::string>& args, const ScopedTempDir& dir) {
+  return RunProgram(GESTALT_BINARY, args, dir);
+}
+
+// The rectangle every valid run detects: area-sampled, so its sides are exactly here.
+const testing::RectF kRect{120.3, 90.7, 200.0, 120.0};
+
+cv::Mat RectangleImage(cv::Size size = {640, 480}) {
+  return testing::DrawFilledRectangle(size, kRect, 50, 200, /*anti_aliased=*/true);
+}
+
+void WriteImage(const fs::path& path, const cv::Mat& image) {
+  ASSERT_TRUE(cv::imwrite(path.string(), image)) << path;
+}
+
+nlohmann::json ReadJson(const fs::path& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  return nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+}
+
+TEST(GestaltCli, HelpExitsZero) {
+  ScopedTempDir dir;
+  const Result top = RunGestalt({"--help"}, dir);
+  EXPECT_EQ(top.exit_code, 0) << top.err;
+  EXPECT_NE(top.out.find("detect"), std::string::npos) << top.out;
+  const Result sub = RunGestalt({"detect", "--help"}, dir);
+  EXPECT_EQ(sub.exit_code, 0) << sub.err;
+  EXPECT_NE(sub.out.find("--budget-ms"), std::string::npos) << sub.out;
+}
+
+TEST(GestaltCli, VersionExitsZero) {
+  ScopedTempDir dir;
+  const Result r = RunGestalt({"--version"}, dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("gestalt ", 0), 0u) << r.out;
+}
+
+TEST(GestaltCli, UsageErrorsExitNonZero) {
+  ScopedTempDir dir;
+  EXPECT_NE(RunGestalt({}, dir).exit_code, 0);
+  EXPECT_NE(RunGestalt({"detect"}, dir).exit_code, 0);  // no INPUT
+  EXPECT_NE(RunGestalt({"detect", "--threads", "-1", "x.png"}, dir).exit_code, 0);
+  EXPECT_NE(RunGestalt({"detect", "--budget-ms", "-5", "x.png"}, dir).exit_code, 0);
+  EXPECT_NE(RunGestalt({"frobnicate"}, dir).exit_code, 0);
+}
+
+TEST(GestaltCli, ValidRunWritesJsonAndOverlay) {
+  ScopedTempDir dir;
+  WriteImage(dir.File("rect.png"), RectangleImage());
+  const fs::path out = dir.File("out"), overlay = dir.File("overlay");
+  const Result r = RunGestalt({"detect", "--out", out.string(), "--overlay", overlay.string(),
+                               "--budget-ms", "50", dir.File("rect.png").string()},
+                              dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+
+  const nlohmann::json doc = ReadJson(out / "rect.json");
+  ASSERT_TRUE(doc.is_object()) << ReadText(out / "rect.json");
+  for (const char* key :
+       {"image", "width", "height", "budget_ms", "elapsed_ms", "shapes", "gestalts"}) {
+    EXPECT_TRUE(doc.contains(key)) << key;
+  }
+  EXPECT_EQ(doc.value("image", ""), "rect.png");
+  EXPECT_EQ(doc.value("width", 0), 640);
+  EXPECT_EQ(doc.value("height", 0), 480);
+  ASSERT_TRUE(doc["budget_ms"].is_number());
+  EXPECT_EQ(doc["budget_ms"].get<double>(), 50.0);
+  ASSERT_TRUE(doc["elapsed_ms"].is_number());
+  EXPECT_GE(doc["elapsed_ms"].get<double>(), 0.0);
+  EXPECT_TRUE(doc["shapes"].is_array());
+  ASSERT_TRUE(doc["gestalts"].is_object());
+  const nlohmann::json& lines = doc["gestalts"]["lines"];
+  ASSERT_TRUE(lines.is_array());
+  EXPECT_EQ(lines.size(), 4u);  // the rectangle's sides (engine/low_level_test.cc)
+  for (const nlohmann::json& l : lines) {
+    ASSERT_TRUE(l.is_array());
+    ASSERT_EQ(l.size(), 4u);
+    for (const nlohmann::json& v : l) EXPECT_TRUE(v.is_number());
+  }
+
+  const cv::Mat drawn = cv::imread((overlay / "rect.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(drawn.empty()) << "no overlay PNG";
+  EXPECT_EQ(drawn.size(), cv::Size(640, 480));
+  EXPECT_EQ(drawn.channels(), 3);
+}
+
+TEST(GestaltCli, BudgetDefaultsToTheDocumentedMilliseconds) {
+  ScopedTempDir dir;
+  WriteImage(dir.File("rect.png"), RectangleImage());
+  const Result r = RunGestalt(
+      {"detect", "-q", "--out", dir.File("out").string(), dir.File("rect.png").string()}, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << "-q prints nothing on success: " << r.err;
+  const nlohmann::json doc = ReadJson(dir.File("out") / "rect.json");
+  ASSERT_TRUE(doc.contains("budget_ms"));
+  EXPECT_EQ(doc["budget_ms"], 100.0);  // DetectOptions::budget_ms, documented in the README
+}
+
+TEST(GestaltCli, CycleBudgetHasNoMillisecondBudget) {
+  ScopedTempDir dir;
+  WriteImage(dir.File("rect.png"), RectangleImage());
+  const Result r = RunGestalt({"detect", "-q", "--budget-cycles", "500", "--out",
+                               dir.File("out").string(), dir.File("rect.png").string()},
+                              dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json doc = ReadJson(dir.File("out") / "rect.json");
+  EXPECT_TRUE(doc["budget_ms"].is_null());
+  EXPECT_EQ(doc["budget_cycles"], 500);
+  EXPECT_LE(doc["summary"]["grouping"]["cycles"].get<int64_t>(), 500);
+}
+
+TEST(GestaltCli, FolderInputProcessesItsImages) {
+  ScopedTempDir dir;
+  fs::create_directory(dir.File("in"));
+  WriteImage(dir.File("in") / "b.png", RectangleImage({320, 240}));
+  WriteImage(dir.File("in") / "a.jpg", RectangleImage({320, 240}));
+  WriteBytes(dir.File("in") / "readme.txt", "not an image, and not picked up\n");
+  const Result r = RunGestalt({"detect", "-q", "--threads", "2", "--out", dir.File("out").string(),
+                               dir.File("in").string()},
+                              dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir.File("out") / "a.json"));
+  EXPECT_TRUE(fs::exists(dir.File("out") / "b.json"));
+  EXPECT_FALSE(fs::exists(dir.File("out") / "readme.json"));
+}
+
+// One bad input: how to make it, the words its error line must contain, extra arguments.
+struct BadInput {
+  std::string name;  // test name suffix
+  std::string file;  // the input, relative to the temporary folder
+  std::function<void(const ScopedTempDir&)> make;
+  std::string problem;
+  std::vector<std::string> extra_args;
+};
+
+std::vector<BadInput> BadInputs() {
+  return {
+      {"MissingFile", "missing.png", [](const ScopedTempDir&) {}, "no such file", {}},
+      {"TextFileNamedPng",
+       "notes.png",
+       [](const ScopedTempDir& d) { WriteBytes(d.File("notes.png"), "hello, world\n"); },
+       "not an image",
+       {}},
+      {"TruncatedJpeg",
+       "half.jpg",
+       [](const ScopedTempDir& d) {
+         const std::string jpeg = testing::EncodeImage(".jpg", RectangleImage());
+         WriteBytes(d.File("half.jpg"), jpeg.substr(0, jpeg.size() / 2));
+       },
+       "truncated JPEG",
+       {}},
+      {"EmptyFile",
+       "empty.png",
+       [](const ScopedTempDir& d) { WriteBytes(d.File("empty.png"), ""); },
+       "empty",
+       {}},
+      {"OverThePixelLimit",
+       "big.png",
+       [](const ScopedTempDir& d) {
+         WriteImage(d.File("big.png"), RectangleImage({100, 100}));
+       },
+       "over the limit",
+       {"--max-pixels", "5000"}},
+      {"ZeroSizePng",
+       "zero.png",
+       [](const ScopedTempDir& d) { WriteBytes(d.File("zero.png"), testing::PngHeaderOnly(0, 0)); },
+       "zero size",
+       {}},
+      {"DirectoryWithoutImages",
+       "nothing_here",
+       [](const ScopedTempDir& d) {
+         fs::create_directory(d.File("nothing_here"));
+         WriteBytes(d.File("nothing_here") / "notes.txt", "no images\n");
+       },
+       "no image files",
+       {}},
+      {"ClashingOutputName",
+       "sub/good1.jpg",
+       [](const ScopedTempDir& d) {
+         fs::create_directory(d.File("sub"));
+         WriteBytes(d.File("sub") / "good1.jpg",
+                    testing::EncodeImage(".jpg", RectangleImage({60, 50})));
+       },
+       "clashes",
+       {}},
+  };
+}
+
+void PrintTo(const BadInput& b, std::ostream* os) { *os << b.name; }
+
+// The good inputs around the bad one: small (under --max-pixels 5000), with a rectangle.
+void MakeGoodInputs(const ScopedTempDir& dir) {
+  for (const char* name : {"good1.png", "good2.png"}) {
+    WriteImage(dir.File(name), RectangleImage({60, 50}));
+  }
+}
+
+class BadInputTest : public ::testing::TestWithParam<std::tuple<BadInput, int>> {};
+
+TEST_P(BadInputTest, OneErrorLineAndTheOtherInputsAreProcessed) {
+  const auto& [bad, threads] = GetParam();
+  ScopedTempDir dir;
+  MakeGoodInputs(dir);
+  bad.make(dir);
+  const fs::path out = dir.File("out");
+  std::vector<std::string> args = {"detect", "-q",        "--threads", std::to_string(threads),
+                                   "--out",  out.string()};
+  args.insert(args.end(), bad.extra_args.begin(), bad.extra_args.end());
+  const fs::path bad_path = dir.File(bad.file);
+  for (const std::string& in :
+       {dir.File("good1.png").string(), bad_path.string(), dir.File("good2.png").string()}) {
+    args.push_back(in);
+  }
+  const Result r = RunGestalt(args, dir);
+  EXPECT_NE(r.exit_code, 0);
+  const std::vector<std::string> err = Lines(r.err);
+  ASSERT_EQ(err.size(), 1u) << r.err;
+  EXPECT_NE(err[0].find(bad_path.string()), std::string::npos) << err[0];
+  EXPECT_NE(err[0].find(bad.problem), std::string::npos) << err[0];
+  EXPECT_TRUE(fs::exists(out / "good1.json"));
+  EXPECT_TRUE(fs::exists(out / "good2.json"));
+  if (bad.name != "ClashingOutputName") {  // a clash is named after the file that exists
+    EXPECT_FALSE(fs::exists(out / (bad_path.stem().string() + ".json")));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(GestaltCli, BadInputTest,
+                         ::testing::Combine(::testing::ValuesIn(BadInputs()),
+                                            ::testing::Values(1, 2)),
+                         [](const ::testing::TestParamInfo<std::tuple<BadInput, int>>& p) {
+                           return std::get<0>(p.param).name + "Threads" +
+                                  std::to_string(std::get<1>(p.param));
+                         });
+
+TEST(GestaltCli, EveryBadInputInOneRunGetsItsOwnLine) {
+  ScopedTempDir dir;
+  MakeGoodInputs(dir);
+  std::vector<std::string> args = {"detect",
+                                   "-q",
+                                   "--threads",
+                                   "2",
+                                   "--out",
+                                   dir.File("out").string(),
+                                   dir.File("good1.png").string()};
+  std::vector<BadInput> bad = BadInputs();
+  std::erase_if(bad, [](const BadInput& b) { return !b.extra_args.empty(); });
+  for (const BadInput& b : bad) {
+    b.make(dir);
+    args.push_back(dir.File(b.file).string());
+  }
+  args.push_back(dir.File("good2.png").string());
+  const Result r = RunGestalt(args, dir);
+  EXPECT_NE(r.exit_code, 0);
+  const std::vector<std::string> err = Lines(r.err);
+  ASSERT_EQ(err.size(), bad.size()) << r.err;
+  // In input order, one line each.
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    EXPECT_NE(err[i].find(dir.File(bad[i].file).string()), std::string::npos) << err[i];
+    EXPECT_NE(err[i].find(bad[i].problem), std::string::npos) << err[i];
+  }
+  EXPECT_TRUE(fs::exists(dir.File("out") / "good1.json"));
+  EXPECT_TRUE(fs::exists(dir.File("out") / "good2.json"));
+}
+
+TEST(GestaltCli, UnusableOutputFolderIsAnError) {
+  ScopedTempDir dir;
+  MakeGoodInputs(dir);
+  WriteBytes(dir.File("taken"), "a file where the output folder should go\n");
+  const Result r = RunGestalt(
+      {"detect", "-q", "--out", dir.File("taken").string(), dir.File("good1.png").string()}, dir);
+  EXPECT_NE(r.exit_code, 0);
+  const std::vector<std::string> err = Lines(r.err);
+  ASSERT_EQ(err.size(), 1u) << r.err;
+  EXPECT_NE(err[0].find(dir.File("taken").string()), std::string::npos) << err[0];
+}
+
+// The line scorer of shared/eval accepts our output and finds the rectangle: precision and
+// recall within 2 px and 10 degrees of its four sides (README.md, "Lines and ellipses").
+constexpr double kMinRectangleF = 0.9;
+
+TEST(GestaltCli, LineScorerAcceptsOutputAndFindsTheRectangle) {
+  const std::optional<fs::path> scorer = testing::SharedPath("eval/evaluate_lines.py");
+  if (!scorer) GTEST_SKIP() << "GESTALT_SHARED_DIR/eval/evaluate_lines.py not present";
+  ScopedTempDir dir;
+  if (RunProgram("sh", {"-c", "command -v python3"}, dir).exit_code != 0) {
+    GTEST_SKIP() << "python3 not found";
+  }
+  WriteImage(dir.File("rect.png"), RectangleImage());
+  fs::create_directory(dir.File("gt"));
+  const double x0 = kRect.x, y0 = kRect.y, x1 = kRect.x + kRect.width, y1 = kRect.y + kRect.height;
+  std::ostringstream gt;
+  gt << "# the four sides of the drawn rectangle, 0-based pixel centres\n";
+  gt << x0 << ' ' << y0 << ' ' << x1 << ' ' << y0 << '\n';
+  gt << x1 << ' ' << y0 << ' ' << x1 << ' ' << y1 << '\n';
+  gt << x1 << ' ' << y1 << ' ' << x0 << ' ' << y1 << '\n';
+  gt << x0 << ' ' << y1 << ' ' << x0 << ' ' << y0 << '\n';
+  WriteBytes(dir.File("gt") / "rect_gt.txt", gt.str());
+
+  const fs::path out = dir.File("out");
+  const Result detect =
+      RunGestalt({"detect", "-q", "--out", out.string(), dir.File("rect.png").string()}, dir);
+  ASSERT_EQ(detect.exit_code, 0) << detect.err;
+  const Result eval = RunProgram(
+      "python3", {scorer->string(), "--gt-dir", dir.File("gt").string(), out.string()}, dir);
+  ASSERT_EQ(eval.exit_code, 0) << eval.out << eval.err;
+
+  // A header row naming the columns, then one row per results folder.
+  const std::vector<std::string> rows = Lines(eval.out);
+  ASSERT_GE(rows.size(), 2u) << eval.out;
+  auto tokens = [](const std::string& row) {
+    std::istringstream in(row);
+    std::vector<std::string> t;
+    for (std::string s; in >> s;) t.push_back(s);
+    return t;
+  };
+  const std::vector<std::string> header = tokens(rows[0]);
+  const std::vector<std::string> values = tokens(rows[1]);
+  const auto column = std::find(header.begin(), header.end(), "F");
+  ASSERT_NE(column, header.end()) << rows[0];
+  ASSERT_EQ(values.size(), header.size()) << rows[1];
+  const std::string f_text = values[static_cast<std::size_t>(column - header.begin())];
+  ASSERT_NE(f_text, "-") << eval.out;
+  EXPECT_GT(std::stod(f_text), kMinRectangleF) << eval.out;
+}
+
+}  // namespace
+}  // namespace gestalt
