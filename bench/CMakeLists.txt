@@ -27,3 +27,8 @@ add_executable(peer_lines tools/peer_lines.cc)
 target_link_libraries(peer_lines PRIVATE gestalt::tools_lib CLI11::CLI11 opencv_ximgproc
                                          opencv_imgproc opencv_imgcodecs)
 gestalt_set_warnings(peer_lines)
+
+# Index vs the reference vote image (tests/support/vote_image.h, header-only).
+gestalt_add_benchmark(engine search_index_benchmark
+  SOURCES engine/search_index_benchmark.cc
+  DEPS gestalt::engine gestalt::bench_inputs)

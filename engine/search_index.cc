@@ -17,6 +17,8 @@ void SearchLineIndex::Prepare(int width, int height, uint32_t capacity) {
   const std::size_t cells = cells_x_ * cells_y;
   bits_.assign(cells * words_per_cell_, 0);
   summary_.assign(cells * summary_per_cell_, 0);
+  occupancy_.assign((static_cast<std::size_t>(width) * static_cast<std::size_t>(height) + 63) / 64,
+                    0);
 }
 
 }  // namespace gestalt

@@ -2,13 +2,16 @@
 // has drawn that pixel before -- the job of the reference's per-pixel vote image
 // (vs3-algorithms.md 3.1-3.2), done with cache-friendly bitset bins.
 //
-//   image ──► cells of 16 x 16 px ──► per cell, one bit per search line that has drawn a
-//   pixel in the cell (words of uint64_t, contiguous for all cells), plus one summary word
-//   per 64 words (bit w set when word w is non-zero)
+//   image ──► occupancy: one bit per pixel (any search line drew it?), 38 KB at 640x480
+//         └─► cells of 16 x 16 px ──► per cell, one bit per search line that has drawn a
+//             pixel in the cell (words of uint64_t, contiguous for all cells), plus one
+//             summary word per 64 words (bit w set when word w is non-zero)
 //
-// Drawing pixel p of search line i: iterate the set bits of p's cell (std::countr_zero over the
-// summary, then over the words), and for each candidate j apply the exact test "has j drawn
-// p?" in closed form (kernels/bresenham.h: no pixel lists are stored). Then set i's bit.
+// Drawing pixel p of search line i: if p's occupancy bit is clear, nobody drew p and there is
+// nothing to test (most steps). Otherwise iterate the set bits of p's cell (std::countr_zero
+// over the summary, then over the words), and for each candidate j apply the exact test "has
+// j drawn p?" in closed form (kernels/bresenham.h: no pixel lists are stored). Then set p's
+// occupancy bit and i's bit in the cell.
 // Reports are the same as the vote image's for the same growth sequence (differential test
 // in tests/engine/search_index_test.cc against tests/support/vote_image.h).
 //
@@ -40,6 +43,15 @@ class SearchLineIndex {
     const std::size_t cell = Cell(x, y);
     uint64_t* words = bits_.data() + cell * words_per_cell_;
     uint64_t* summary = summary_.data() + cell * summary_per_cell_;
+    const std::size_t pixel = static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) +
+                              static_cast<std::size_t>(x);
+    uint64_t& occupied = occupancy_[pixel >> 6];
+    const uint64_t pixel_bit = uint64_t{1} << (pixel & 63);
+    if ((occupied & pixel_bit) == 0) {
+      occupied |= pixel_bit;
+      Mark(words, summary, id);
+      return;
+    }
     const uint32_t owner = lines.owner(id);
     const OwnerType owner_type = lines.owner_type(id);
     const SearchKind kind = lines.kind(id);
@@ -60,12 +72,15 @@ class SearchLineIndex {
   // Records id in the cell of (x, y) without looking for hits (a line's own edge E is drawn
   // whole at registration, reference 3.2).
   void Record(SearchLineId id, int32_t x, int32_t y) {
+    const std::size_t pixel = static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) +
+                              static_cast<std::size_t>(x);
+    occupancy_[pixel >> 6] |= uint64_t{1} << (pixel & 63);
     const std::size_t cell = Cell(x, y);
     Mark(bits_.data() + cell * words_per_cell_, summary_.data() + cell * summary_per_cell_, id);
   }
 
   std::size_t MemoryBytes() const {
-    return (bits_.capacity() + summary_.capacity()) * sizeof(uint64_t);
+    return (bits_.capacity() + summary_.capacity() + occupancy_.capacity()) * sizeof(uint64_t);
   }
   int width() const { return width_; }
   int height() const { return height_; }
@@ -90,6 +105,7 @@ class SearchLineIndex {
   uint32_t summary_per_cell_ = 0;
   std::vector<uint64_t> bits_;
   std::vector<uint64_t> summary_;
+  std::vector<uint64_t> occupancy_;  // one bit per pixel, row-major
 };
 
 }  // namespace gestalt
