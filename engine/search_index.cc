@@ -11,14 +11,20 @@ void SearchLineIndex::Prepare(int width, int height, uint32_t capacity) {
   const std::size_t cell = std::size_t{1} << kCellShift;
   cells_x_ = (static_cast<std::size_t>(width) + cell - 1) >> kCellShift;
   const std::size_t cells_y = (static_cast<std::size_t>(height) + cell - 1) >> kCellShift;
+  const std::size_t cells = cells_x_ * cells_y;
+  const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   capacity_ = capacity;
   words_per_cell_ = std::max<uint32_t>(1, (capacity + 63) / 64);
   summary_per_cell_ = (words_per_cell_ + 63) / 64;
-  const std::size_t cells = cells_x_ * cells_y;
+  overflows_ = 0;
+  pixel_slots_.assign(pixels, 0);
+  slot_id_.assign(cells * kSlotsPerCell, 0);
+  slot_count_.assign(cells, 0);
+  last_cell_.assign(capacity, kNoCell);
+  last_slot_.assign(capacity, -1);
   bits_.assign(cells * words_per_cell_, 0);
   summary_.assign(cells * summary_per_cell_, 0);
-  occupancy_.assign((static_cast<std::size_t>(width) * static_cast<std::size_t>(height) + 63) / 64,
-                    0);
+  overflow_pixels_.assign((pixels + 63) / 64, 0);
 }
 
 }  // namespace gestalt

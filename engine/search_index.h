@@ -1,22 +1,23 @@
 // SearchLineIndex: finds, the moment a search line draws a pixel, every other search line that
 // has drawn that pixel before -- the job of the reference's per-pixel vote image
-// (vs3-algorithms.md 3.1-3.2), done with cache-friendly bitset bins.
+// (vs3-algorithms.md 3.1-3.2), done with bitset bins.
 //
-//   image ──► occupancy: one bit per pixel (any search line drew it?), 38 KB at 640x480
-//         └─► cells of 16 x 16 px ──► per cell, one bit per search line that has drawn a
-//             pixel in the cell (words of uint64_t, contiguous for all cells), plus one
-//             summary word per 64 words (bit w set when word w is non-zero)
+//   image ──► cells of 16 x 16 px; each cell hands out up to 64 local slots, one per search
+//   │         line that draws in it (slot -> search-line id table, 64 x uint32 per cell)
+//   └──────► per pixel, one uint64_t word: bit s set when the line in slot s drew the pixel
 //
-// Drawing pixel p of search line i: if p's occupancy bit is clear, nobody drew p and there is
-// nothing to test (most steps). Otherwise iterate the set bits of p's cell (std::countr_zero
-// over the summary, then over the words), and for each candidate j apply the exact test "has
-// j drawn p?" in closed form (kernels/bresenham.h: no pixel lists are stored). Then set p's
-// occupancy bit and i's bit in the cell.
-// Reports are the same as the vote image's for the same growth sequence (differential test
-// in tests/engine/search_index_test.cc against tests/support/vote_image.h).
+// Drawing pixel p of search line i: the set bits of p's word (std::countr_zero) are exactly
+// the lines that drew p -- no exact test, no pixel lists, one word per pixel. A straight digital
+// line visits each cell in one run, so a line's slot in its current cell is cached per line and
+// a new cell means a new slot. A cell crossed by more than 64 lines sends the rest to its
+// overflow bin: a bitset over search-line ids (uint64_t words, one summary word per 64), whose
+// candidates get the exact closed-form test "has j drawn p?" (kernels/bresenham.h), behind a
+// one-bit-per-pixel "an overflow line drew here" map. Reports are the same as the vote image's
+// for the same growth sequence (differential test: tests/engine/search_index_test.cc).
 //
-// Memory: cells x (ceil(N / 64) + ceil(N / 4096)) words for N search lines; Prepare() sizes it
-// once per frame and a frame of the same size and no more search lines allocates nothing.
+// Memory at 640x480: 2.4 MB of pixel words, 0.3 MB of slot tables, plus the overflow bins.
+// Prepare() sizes it once per frame; a frame of the same size and no more search lines
+// allocates nothing.
 #pragma once
 
 #include <bit>
@@ -30,71 +31,106 @@ namespace gestalt {
 
 class SearchLineIndex {
  public:
-  static constexpr int kCellShift = 4;  // 16 x 16 px cells: ~1200 cells at 640x480
+  static constexpr int kCellShift = 3;  // 8 x 8 px cells: 4800 cells at 640x480
+  static constexpr int kSlotsPerCell = 16;
+  using SlotWord = uint16_t;
 
   // Empties the index for an image of width x height and up to `capacity` search lines.
   void Prepare(int width, int height, uint32_t capacity);
 
-  // Search line `id` draws pixel (x, y) (inside the image). Calls on_hit(j) for every search
-  // line j != id of another owner that has drawn (x, y) and whose kind is admissible with
-  // id's, in increasing order of j. Then records id in the pixel's cell.
+  // Search line `id` draws pixel (x, y) (inside the image; each line draws a pixel once).
+  // Calls on_hit(j) for every search line j of another owner that has drawn (x, y) and whose
+  // kind is admissible with id's (in no particular order), then records id at the pixel.
   template <typename OnHit>
   void Draw(const SearchLineStore& lines, SearchLineId id, int32_t x, int32_t y, OnHit&& on_hit) {
     const std::size_t cell = Cell(x, y);
-    uint64_t* words = bits_.data() + cell * words_per_cell_;
-    uint64_t* summary = summary_.data() + cell * summary_per_cell_;
-    const std::size_t pixel = static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) +
-                              static_cast<std::size_t>(x);
-    uint64_t& occupied = occupancy_[pixel >> 6];
-    const uint64_t pixel_bit = uint64_t{1} << (pixel & 63);
-    if ((occupied & pixel_bit) == 0) {
-      occupied |= pixel_bit;
-      Mark(words, summary, id);
-      return;
-    }
-    const uint32_t owner = lines.owner(id);
-    const OwnerType owner_type = lines.owner_type(id);
-    const SearchKind kind = lines.kind(id);
-    for (uint32_t s = 0; s < summary_per_cell_; ++s) {
-      for (uint64_t sw = summary[s]; sw != 0; sw &= sw - 1) {
-        const uint32_t w = s * 64 + static_cast<uint32_t>(std::countr_zero(sw));
-        for (uint64_t bits = words[w]; bits != 0; bits &= bits - 1) {
-          const SearchLineId j(w * 64 + static_cast<uint32_t>(std::countr_zero(bits)));
-          if (lines.owner(j) == owner && lines.owner_type(j) == owner_type) continue;
-          if (!Admissible(kind, lines.kind(j))) continue;
-          if (lines.Occupies(j, x, y)) on_hit(j);
+    const std::size_t pixel = Pixel(x, y);
+    const int slot = SlotOf(id, cell);
+    SlotWord& word = pixel_slots_[pixel];
+    const uint64_t overflow_bit = uint64_t{1} << (pixel & 63);
+    const bool overflow_here = (overflow_pixels_[pixel >> 6] & overflow_bit) != 0;
+    if (word != 0 || overflow_here) {
+      const uint32_t owner = lines.owner(id);
+      const OwnerType owner_type = lines.owner_type(id);
+      const SearchKind kind = lines.kind(id);
+      const auto consider = [&](SearchLineId j) {
+        if (lines.owner(j) == owner && lines.owner_type(j) == owner_type) return false;
+        return Admissible(kind, lines.kind(j));
+      };
+      const uint32_t* slot_ids = slot_id_.data() + cell * kSlotsPerCell;
+      for (uint32_t bits = word; bits != 0; bits &= bits - 1) {
+        const SearchLineId j(slot_ids[std::countr_zero(bits)]);
+        if (consider(j)) on_hit(j);
+      }
+      if (overflow_here) {
+        const uint64_t* words = bits_.data() + cell * words_per_cell_;
+        const uint64_t* summary = summary_.data() + cell * summary_per_cell_;
+        for (uint32_t s = 0; s < summary_per_cell_; ++s) {
+          for (uint64_t sw = summary[s]; sw != 0; sw &= sw - 1) {
+            const uint32_t w = s * 64 + static_cast<uint32_t>(std::countr_zero(sw));
+            for (uint64_t b = words[w]; b != 0; b &= b - 1) {
+              const SearchLineId j(w * 64 + static_cast<uint32_t>(std::countr_zero(b)));
+              if (consider(j) && lines.Occupies(j, x, y)) on_hit(j);
+            }
+          }
         }
       }
     }
-    Mark(words, summary, id);
+    Set(id, cell, pixel, slot);
   }
 
-  // Records id in the cell of (x, y) without looking for hits (a line's own edge E is drawn
-  // whole at registration, reference 3.2).
+  // Records id at (x, y) without looking for hits (a line's own edge E is drawn whole at
+  // registration, reference 3.2).
   void Record(SearchLineId id, int32_t x, int32_t y) {
-    const std::size_t pixel = static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) +
-                              static_cast<std::size_t>(x);
-    occupancy_[pixel >> 6] |= uint64_t{1} << (pixel & 63);
     const std::size_t cell = Cell(x, y);
-    Mark(bits_.data() + cell * words_per_cell_, summary_.data() + cell * summary_per_cell_, id);
+    Set(id, cell, Pixel(x, y), SlotOf(id, cell));
   }
 
   std::size_t MemoryBytes() const {
-    return (bits_.capacity() + summary_.capacity() + occupancy_.capacity()) * sizeof(uint64_t);
+    return pixel_slots_.capacity() * sizeof(SlotWord) +
+           (bits_.capacity() + summary_.capacity() + overflow_pixels_.capacity()) *
+               sizeof(uint64_t) +
+           (slot_id_.capacity() + last_cell_.capacity()) * sizeof(uint32_t) +
+           (slot_count_.capacity() + last_slot_.capacity()) * sizeof(int8_t);
   }
-  int width() const { return width_; }
-  int height() const { return height_; }
+  // Lines that found their cell full (their cells use the slower overflow bin).
+  uint64_t overflows() const { return overflows_; }
 
  private:
+  static constexpr uint32_t kNoCell = 0xFFFFFFFFu;
+
   std::size_t Cell(int32_t x, int32_t y) const {
     return static_cast<std::size_t>(y >> kCellShift) * cells_x_ +
            static_cast<std::size_t>(x >> kCellShift);
   }
-  void Mark(uint64_t* words, uint64_t* summary, SearchLineId id) {
+  std::size_t Pixel(int32_t x, int32_t y) const {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) +
+           static_cast<std::size_t>(x);
+  }
+  // The line's slot in `cell` (-1: the cell is full, the line goes to the overflow bin).
+  int SlotOf(SearchLineId id, std::size_t cell) {
     GESTALT_CHECK(id.value < capacity_);
-    const uint32_t w = id.value >> 6;
-    words[w] |= uint64_t{1} << (id.value & 63);
-    summary[w >> 6] |= uint64_t{1} << (w & 63);
+    if (last_cell_[id.value] == cell) return last_slot_[id.value];
+    int slot = -1;
+    if (slot_count_[cell] < kSlotsPerCell) {
+      slot = slot_count_[cell]++;
+      slot_id_[cell * kSlotsPerCell + static_cast<std::size_t>(slot)] = id.value;
+    } else {
+      ++overflows_;
+      const uint32_t w = id.value >> 6;
+      bits_[cell * words_per_cell_ + w] |= uint64_t{1} << (id.value & 63);
+      summary_[cell * summary_per_cell_ + (w >> 6)] |= uint64_t{1} << (w & 63);
+    }
+    last_cell_[id.value] = static_cast<uint32_t>(cell);
+    last_slot_[id.value] = static_cast<int8_t>(slot);
+    return slot;
+  }
+  void Set(SearchLineId, std::size_t, std::size_t pixel, int slot) {
+    if (slot >= 0) {
+      pixel_slots_[pixel] = static_cast<SlotWord>(pixel_slots_[pixel] | (1u << slot));
+    } else {
+      overflow_pixels_[pixel >> 6] |= uint64_t{1} << (pixel & 63);
+    }
   }
 
   int width_ = 0;
@@ -103,9 +139,15 @@ class SearchLineIndex {
   uint32_t capacity_ = 0;
   uint32_t words_per_cell_ = 0;
   uint32_t summary_per_cell_ = 0;
-  std::vector<uint64_t> bits_;
-  std::vector<uint64_t> summary_;
-  std::vector<uint64_t> occupancy_;  // one bit per pixel, row-major
+  uint64_t overflows_ = 0;
+  std::vector<SlotWord> pixel_slots_;      // per pixel: slots of the lines that drew it
+  std::vector<uint32_t> slot_id_;          // per cell: kSlotsPerCell search-line ids
+  std::vector<int8_t> slot_count_;         // per cell: slots handed out (<= 64)
+  std::vector<uint32_t> last_cell_;        // per search line: the cell of its last pixel
+  std::vector<int8_t> last_slot_;          // per search line: its slot there (-1: overflow)
+  std::vector<uint64_t> bits_;             // overflow bins: per cell, a bitset over ids
+  std::vector<uint64_t> summary_;          // per cell: which overflow words are non-zero
+  std::vector<uint64_t> overflow_pixels_;  // one bit per pixel: an overflow line drew it
 };
 
 }  // namespace gestalt
