@@ -148,6 +148,11 @@ void BM_LineGrouping_Cycles(benchmark::State& state, const std::vector<cv::Mat>&
   state.counters["steps"] = static_cast<double>(steps) / static_cast<double>(state.iterations());
 }
 
+}  // namespace
+
+namespace bench {
+
+// Called by bench/support/bench_main.cc before the benchmarks run.
 void RegisterAll() {
   for (const bench::ImageSize size : bench::kSizes) {
     for (const bench::InputSet& set : bench::InputSets(size.width, size.height)) {
@@ -164,14 +169,5 @@ void RegisterAll() {
   }
 }
 
-}  // namespace
+}  // namespace bench
 }  // namespace gestalt
-
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  gestalt::RegisterAll();
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

@@ -107,6 +107,11 @@ void BM_LinkEdges(benchmark::State& state, const std::vector<cv::Mat>& images) {
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(pixels));
 }
 
+}  // namespace
+
+namespace bench {
+
+// Called by bench/support/bench_main.cc before the benchmarks run.
 void RegisterAll() {
   for (const bench::ImageSize size : bench::kSizes) {
     for (const bench::InputSet& set : bench::InputSets(size.width, size.height)) {
@@ -119,14 +124,5 @@ void RegisterAll() {
   }
 }
 
-}  // namespace
+}  // namespace bench
 }  // namespace gestalt
-
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  gestalt::RegisterAll();
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

@@ -119,6 +119,11 @@ void BM_FitLineTls(benchmark::State& state, const std::vector<cv::Mat>& images) 
       benchmark::Counter(static_cast<double>(lines), benchmark::Counter::kIsRate);
 }
 
+}  // namespace
+
+namespace bench {
+
+// Called by bench/support/bench_main.cc before the benchmarks run.
 void RegisterAll() {
   for (const bench::ImageSize size : bench::kSizes) {
     for (const bench::InputSet& set : bench::InputSets(size.width, size.height)) {
@@ -129,14 +134,5 @@ void RegisterAll() {
   }
 }
 
-}  // namespace
+}  // namespace bench
 }  // namespace gestalt
-
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  gestalt::RegisterAll();
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

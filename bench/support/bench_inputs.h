@@ -53,6 +53,10 @@ std::vector<InputSet> InputSets(int width, int height);
 // "640x480".
 std::string SizeName(ImageSize size);
 
+// Registers the benchmarks of the binary being built (each benchmark source defines it;
+// bench/support/bench_main.cc calls it).
+void RegisterAll();
+
 // A borrowed view of a CV_8UC1 image.
 ImageView<const uint8_t> GreyView(const cv::Mat& gray);
 
