@@ -305,8 +305,9 @@ void LineGrouper::Grow(SearchLineId id) {
   const int32_t k = search_.drawn(id);
   int32_t xs[2], ys[2];
   const int n_px = line.StepPixels(k, xs, ys);
-  // The step's own pixel leaves the image: the search line is clipped here (a corner pixel
-  // before it is then outside too, or on the last column/row already drawn).
+  // The step's own pixel leaves the image: the search line is clipped here. (When it leaves
+  // along its major axis, this step's corner pixel may still be inside; it is not drawn, and
+  // Occupies agrees, since drawn stays k.)
   const int32_t x = xs[n_px - 1], y = ys[n_px - 1];
   if (x < 0 || y < 0 || x >= width_ || y >= height_) {
     search_.set_limit(id, k);
@@ -574,6 +575,13 @@ void LineGrouper::CreateT(uint32_t pole_original, int pole_end, uint32_t bar_ori
       links_.set_t(pole, pole_end);
       links_.Add(pole, pole_end,
                  {JunctionType::kT, 0, static_cast<uint8_t>(left_end), id.value, left, 0});
+      // The bars' ends at the split get the T too, so that a later split of a bar moves the
+      // T's bar slot to the new piece (Split relinks through the END links). The growth
+      // policy's counters and has_t ignore these passive links.
+      links_.Add(left, left_end,
+                 {JunctionType::kT, 0, static_cast<uint8_t>(pole_end), id.value, pole, 0});
+      links_.Add(right, right_end,
+                 {JunctionType::kT, 0, static_cast<uint8_t>(pole_end), id.value, pole, 0});
       Inform(JunctionType::kT, id.value);
       return;
     }

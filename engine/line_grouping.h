@@ -80,7 +80,9 @@ struct JunctionEvent {
   JunctionType type;
   uint32_t id;  // in the type's store
 };
-// Sees every new junction as it is created (in creation order), between growth steps.
+// Sees every new junction as it is created (in creation order), between growth steps --
+// except the collinearity (or L) that joins the two pieces of a split line, which the
+// reference creates "without informing anyone" (vs3-algorithms.md 4.1).
 using JunctionObserver = std::function<void(const JunctionEvent&)>;
 
 class LineGrouper {

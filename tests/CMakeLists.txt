@@ -20,6 +20,9 @@ gestalt_add_test(kernels edges_test
 gestalt_add_test(kernels lines_test
   SOURCES kernels/lines_test.cc
   DEPS gestalt::kernels)
+gestalt_add_test(kernels bresenham_test
+  SOURCES kernels/bresenham_test.cc
+  DEPS gestalt::kernels)
 
 # --- engine ---
 gestalt_add_test(engine ids_test
@@ -30,6 +33,12 @@ gestalt_add_test(engine lines_test
   DEPS gestalt::engine gestalt_test_support)
 gestalt_add_test(engine low_level_test
   SOURCES engine/low_level_test.cc
+  DEPS gestalt::engine gestalt_test_support)
+gestalt_add_test(engine search_index_test
+  SOURCES engine/search_index_test.cc
+  DEPS gestalt::engine gestalt_test_support opencv_imgcodecs)
+gestalt_add_test(engine line_grouping_test
+  SOURCES engine/line_grouping_test.cc
   DEPS gestalt::engine gestalt_test_support)
 # The allocation hook replaces the global operator new: it is linked into this binary only.
 gestalt_add_test(engine low_level_alloc_test
@@ -45,6 +54,9 @@ gestalt_add_test(pipeline low_level_stage_test
   DEPS gestalt::pipeline gestalt_test_support)
 gestalt_add_test(pipeline stream_test
   SOURCES pipeline/stream_test.cc
+  DEPS gestalt::pipeline gestalt_test_support)
+gestalt_add_test(pipeline grouping_stream_test
+  SOURCES pipeline/grouping_stream_test.cc
   DEPS gestalt::pipeline gestalt_test_support)
 
 # --- tools: the built `gestalt` binary, run as a user would ---
