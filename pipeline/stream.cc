@@ -59,7 +59,13 @@ void StreamProcessor::Group(Frame& frame) {
     const LowLevelFrame& ll = frame.low_level;
     frame.grouper.Prepare(ll.lines(), ll.segments(), ll.summary(), options_.grouping);
     Budget budget = options_.budget;
-    if (budget.ms >= 0) budget.ms = std::max(0.0, budget.ms - frame.detect_ms);
+    if (budget.ms >= 0) {
+      // What is left of the frame's budget after the low-level stage and Prepare().
+      const double prepare_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
+      budget.ms = std::max(0.0, budget.ms - frame.detect_ms - prepare_ms);
+    }
     frame.grouper.Run(budget);
     frame.total_ms =
         frame.detect_ms +
