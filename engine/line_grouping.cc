@@ -65,10 +65,10 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   // SplitMix64 of the seed: a well-mixed, platform-independent starting state.
   rng_state_ = options.seed;
 
-  // Our own copy: T-junctions split lines. Each split adds one piece; reserve generously.
+  // Our own copy: T-junctions split lines, one piece per T, at most one T per line end.
   const uint32_t n = lines.Size();
   originals_ = n;
-  lines_.Reserve(2 * static_cast<std::size_t>(n) + 16);
+  lines_.Reserve(3 * static_cast<std::size_t>(n) + 16);
   lines_.Clear();
   for (uint32_t i = 0; i < n; ++i) {
     const LineId id(i);
@@ -81,8 +81,11 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   next_piece_.assign(n, kNone);
   rank_.resize(n);
   std::iota(rank_.begin(), rank_.end(), 0u);
-  std::stable_sort(rank_.begin(), rank_.end(), [&](uint32_t a, uint32_t b) {
-    return lines.significance(LineId(a)) > lines.significance(LineId(b));
+  // Most significant first, ties by id: the order of a stable sort, without the temporary
+  // buffer std::stable_sort allocates.
+  std::sort(rank_.begin(), rank_.end(), [&](uint32_t a, uint32_t b) {
+    const float sa = lines.significance(LineId(a)), sb = lines.significance(LineId(b));
+    return sa != sb ? sa > sb : a < b;
   });
   active_ = n;
   growing_.assign(n, static_cast<uint8_t>(kSearchLinesPerLine - 1));

@@ -4,6 +4,7 @@
 // tests/support/allocation_counter.cc, linked into this binary only.
 #include <gtest/gtest.h>
 
+#include "engine/line_grouping.h"
 #include "engine/low_level.h"
 #include "tests/support/allocation_counter.h"
 #include "tests/support/synthetic_images.h"
@@ -48,6 +49,31 @@ TEST(RunLowLevelSerial, SecondFrameOfOneSizeAllocatesNothing) {
     EXPECT_EQ(other.count(), 0) << "another image of the same size";
   }
   EXPECT_GT(frame.summary().edgels, 0u);
+}
+
+// Issue 3: no allocation per growth step in steady state. A grouper that has grown on a frame
+// grows again on that frame (or one no bigger) without allocating: Prepare() reuses every
+// store, and the cycles themselves allocate nothing.
+TEST(LineGrouper, SecondRunOnAFrameAllocatesNothing) {
+  const cv::Mat scene = testing::RandomPolygonScene(kVga, 40, /*seed=*/4, /*margin=*/0);
+  LowLevelFrame frame;
+  RunLowLevelSerial(ViewOfMat(scene), LowLevelOptions{}, frame);
+  ASSERT_GT(frame.summary().lines, 0u);
+  LineGrouper grouper;
+  constexpr int64_t kCycles = 20000;
+  {
+    AllocationCount first;
+    grouper.Prepare(frame.lines(), frame.segments(), frame.summary(), LineGroupingOptions{});
+    grouper.Run(Budget::Cycles(kCycles));
+    EXPECT_GT(first.count(), 0);
+  }
+  ASSERT_GT(grouper.l_junctions().Size(), 0u);
+  {
+    AllocationCount again;
+    grouper.Prepare(frame.lines(), frame.segments(), frame.summary(), LineGroupingOptions{});
+    grouper.Run(Budget::Cycles(kCycles));
+    EXPECT_EQ(again.count(), 0);
+  }
 }
 
 }  // namespace
