@@ -2,20 +2,21 @@
 // has drawn that pixel before -- the job of the reference's per-pixel vote image
 // (vs3-algorithms.md 3.1-3.2), done with bitset bins.
 //
-//   image ──► cells of 16 x 16 px; each cell hands out up to 64 local slots, one per search
-//   │         line that draws in it (slot -> search-line id table, 64 x uint32 per cell)
-//   └──────► per pixel, one uint64_t word: bit s set when the line in slot s drew the pixel
+//   image ──► cells of 8 x 8 px; each cell hands out up to 16 local slots, one per search
+//   │         line that draws in it (slot -> search-line id table, 16 x uint32 per cell)
+//   └──────► per pixel, one 16-bit word: bit s set when the line in slot s drew the pixel
 //
 // Drawing pixel p of search line i: the set bits of p's word (std::countr_zero) are exactly
 // the lines that drew p -- no exact test, no pixel lists, one word per pixel. A straight digital
 // line visits each cell in one run, so a line's slot in its current cell is cached per line and
-// a new cell means a new slot. A cell crossed by more than 64 lines sends the rest to its
+// a new cell means a new slot. A cell crossed by more than 16 lines sends the rest to its
 // overflow bin: a bitset over search-line ids (uint64_t words, one summary word per 64), whose
 // candidates get the exact closed-form test "has j drawn p?" (kernels/bresenham.h), behind a
 // one-bit-per-pixel "an overflow line drew here" map. Reports are the same as the vote image's
 // for the same growth sequence (differential test: tests/engine/search_index_test.cc).
 //
-// Memory at 640x480: 2.4 MB of pixel words, 0.3 MB of slot tables, plus the overflow bins.
+// Memory at 640x480: 0.6 MB of pixel words, 0.3 MB of slot tables, plus the overflow bins
+// (cells x ids / 8 bytes). Speed against the vote image: docs/RESULTS.md.
 // Prepare() sizes it once per frame; a frame of the same size and no more search lines
 // allocates nothing.
 #pragma once
