@@ -154,20 +154,16 @@ namespace bench {
 
 // Called by bench/support/bench_main.cc before the benchmarks run.
 void RegisterAll() {
-  for (const bench::ImageSize size : bench::kSizes) {
-    for (const bench::InputSet& set : bench::InputSets(size.width, size.height)) {
-      const std::string suffix = "/" + set.name + "/" + bench::SizeName(size);
-      std::vector<Replay> replays;
-      for (const cv::Mat& m : set.images) replays.push_back(MakeReplay(m));
-      benchmark::RegisterBenchmark(("BM_SearchIndex_Bitset" + suffix).c_str(),
-                                   BM_SearchIndex_Bitset, replays);
-      benchmark::RegisterBenchmark(("BM_SearchIndex_VoteImage" + suffix).c_str(),
-                                   BM_SearchIndex_VoteImage, replays);
-      benchmark::RegisterBenchmark(("BM_LineGrouping_Cycles" + suffix).c_str(),
-                                   BM_LineGrouping_Cycles, set.images);
-    }
-  }
+  ForEachInputSet([](const std::string& suffix, const InputSet& set) {
+    std::vector<Replay> replays;
+    for (const cv::Mat& m : set.images) replays.push_back(MakeReplay(m));
+    benchmark::RegisterBenchmark(("BM_SearchIndex_Bitset" + suffix).c_str(), BM_SearchIndex_Bitset,
+                                 replays);
+    benchmark::RegisterBenchmark(("BM_SearchIndex_VoteImage" + suffix).c_str(),
+                                 BM_SearchIndex_VoteImage, replays);
+    benchmark::RegisterBenchmark(("BM_LineGrouping_Cycles" + suffix).c_str(),
+                                 BM_LineGrouping_Cycles, set.images);
+  });
 }
-
 }  // namespace bench
 }  // namespace gestalt

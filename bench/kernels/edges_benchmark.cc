@@ -113,16 +113,12 @@ namespace bench {
 
 // Called by bench/support/bench_main.cc before the benchmarks run.
 void RegisterAll() {
-  for (const bench::ImageSize size : bench::kSizes) {
-    for (const bench::InputSet& set : bench::InputSets(size.width, size.height)) {
-      const std::string suffix = "/" + set.name + "/" + bench::SizeName(size);
-      benchmark::RegisterBenchmark(("BM_Gradient" + suffix).c_str(), BM_Gradient, set.images);
-      benchmark::RegisterBenchmark(("BM_NonMaxSuppression" + suffix).c_str(), BM_NonMaxSuppression,
-                                   set.images);
-      benchmark::RegisterBenchmark(("BM_LinkEdges" + suffix).c_str(), BM_LinkEdges, set.images);
-    }
-  }
+  ForEachInputSet([](const std::string& suffix, const InputSet& set) {
+    benchmark::RegisterBenchmark(("BM_Gradient" + suffix).c_str(), BM_Gradient, set.images);
+    benchmark::RegisterBenchmark(("BM_NonMaxSuppression" + suffix).c_str(), BM_NonMaxSuppression,
+                                 set.images);
+    benchmark::RegisterBenchmark(("BM_LinkEdges" + suffix).c_str(), BM_LinkEdges, set.images);
+  });
 }
-
 }  // namespace bench
 }  // namespace gestalt

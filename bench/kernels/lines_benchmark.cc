@@ -125,14 +125,10 @@ namespace bench {
 
 // Called by bench/support/bench_main.cc before the benchmarks run.
 void RegisterAll() {
-  for (const bench::ImageSize size : bench::kSizes) {
-    for (const bench::InputSet& set : bench::InputSets(size.width, size.height)) {
-      const std::string suffix = "/" + set.name + "/" + bench::SizeName(size);
-      benchmark::RegisterBenchmark(("BM_SplitChain" + suffix).c_str(), BM_SplitChain, set.images);
-      benchmark::RegisterBenchmark(("BM_FitLineTls" + suffix).c_str(), BM_FitLineTls, set.images);
-    }
-  }
+  ForEachInputSet([](const std::string& suffix, const InputSet& set) {
+    benchmark::RegisterBenchmark(("BM_SplitChain" + suffix).c_str(), BM_SplitChain, set.images);
+    benchmark::RegisterBenchmark(("BM_FitLineTls" + suffix).c_str(), BM_FitLineTls, set.images);
+  });
 }
-
 }  // namespace bench
 }  // namespace gestalt

@@ -68,20 +68,16 @@ namespace bench {
 
 // Called by bench/support/bench_main.cc before the benchmarks run.
 void RegisterAll() {
-  for (const bench::ImageSize size : bench::kSizes) {
-    for (const bench::InputSet& set : bench::InputSets(size.width, size.height)) {
-      const std::string suffix = "/" + set.name + "/" + bench::SizeName(size);
-      benchmark::RegisterBenchmark(("BM_LowLevel_Serial" + suffix).c_str(), BM_LowLevel_Serial,
-                                   set.images);
-      benchmark::RegisterBenchmark(("BM_LowLevel_Threads" + suffix).c_str(), BM_LowLevel_Threads,
-                                   set.images)
-          ->ArgName("threads")
-          ->Arg(1)
-          ->Arg(2)
-          ->UseRealTime();
-    }
-  }
+  ForEachInputSet([](const std::string& suffix, const InputSet& set) {
+    benchmark::RegisterBenchmark(("BM_LowLevel_Serial" + suffix).c_str(), BM_LowLevel_Serial,
+                                 set.images);
+    benchmark::RegisterBenchmark(("BM_LowLevel_Threads" + suffix).c_str(), BM_LowLevel_Threads,
+                                 set.images)
+        ->ArgName("threads")
+        ->Arg(1)
+        ->Arg(2)
+        ->UseRealTime();
+  });
 }
-
 }  // namespace bench
 }  // namespace gestalt

@@ -53,6 +53,17 @@ std::vector<InputSet> InputSets(int width, int height);
 // "640x480".
 std::string SizeName(ImageSize size);
 
+// Calls f(suffix, set) for every size of kSizes and every input set of that size, with
+// suffix = "/<set name>/<W>x<H>", the tail of the benchmark names.
+template <typename F>
+void ForEachInputSet(F&& f) {
+  for (const ImageSize size : kSizes) {
+    for (const InputSet& set : InputSets(size.width, size.height)) {
+      f("/" + set.name + "/" + SizeName(size), set);
+    }
+  }
+}
+
 // Registers the benchmarks of the binary being built (each benchmark source defines it;
 // bench/support/bench_main.cc calls it).
 void RegisterAll();
