@@ -6,6 +6,13 @@ namespace gestalt {
 
 void SearchLineIndex::Prepare(int width, int height, uint32_t capacity) {
   GESTALT_CHECK(width >= 0 && height >= 0);
+  // Only the bins handed out last frame are dirty (laid out with last frame's stride): clear
+  // them; the pool keeps its size and capacity.
+  const std::size_t dirty =
+      std::min(overflow_pool_.size(), static_cast<std::size_t>(bins_used_) * BinWords());
+  std::fill(overflow_pool_.begin(), overflow_pool_.begin() + static_cast<std::ptrdiff_t>(dirty),
+            uint64_t{0});
+  bins_used_ = 0;
   width_ = width;
   height_ = height;
   const std::size_t cell = std::size_t{1} << kCellShift;
@@ -22,8 +29,7 @@ void SearchLineIndex::Prepare(int width, int height, uint32_t capacity) {
   slot_count_.assign(cells, 0);
   last_cell_.assign(capacity, kNoCell);
   last_slot_.assign(capacity, -1);
-  bits_.assign(cells * words_per_cell_, 0);
-  summary_.assign(cells * summary_per_cell_, 0);
+  overflow_bin_.assign(cells, kNoBin);
   overflow_pixels_.assign((pixels + 63) / 64, 0);
 }
 

@@ -12,11 +12,13 @@
 // a new cell means a new slot. A cell crossed by more than 16 lines sends the rest to its
 // overflow bin: a bitset over search-line ids (uint64_t words, one summary word per 64), whose
 // candidates get the exact closed-form test "has j drawn p?" (kernels/bresenham.h), behind a
-// one-bit-per-pixel "an overflow line drew here" map. Reports are the same as the vote image's
-// for the same growth sequence (differential test: tests/engine/search_index_test.cc).
+// one-bit-per-pixel "an overflow line drew here" map. Bins are handed out from one pool only
+// to cells that overflow, so memory follows the crowding, not the image size. Reports are the same
+// as the vote image's for the same growth sequence (differential test:
+// tests/engine/search_index_test.cc).
 //
-// Memory at 640x480: 0.6 MB of pixel words, 0.3 MB of slot tables, plus the overflow bins
-// (cells x ids / 8 bytes). Speed against the vote image: docs/RESULTS.md.
+// Memory at 640x480: 0.6 MB of pixel words, 0.3 MB of slot tables, plus ids / 8 bytes per
+// overflowing cell. Speed against the vote image: docs/RESULTS.md.
 // Prepare() sizes it once per frame; a frame of the same size and no more search lines
 // allocates nothing.
 #pragma once
@@ -64,8 +66,8 @@ class SearchLineIndex {
         if (consider(j)) on_hit(j);
       }
       if (overflow_here) {
-        const uint64_t* words = bits_.data() + cell * words_per_cell_;
-        const uint64_t* summary = summary_.data() + cell * summary_per_cell_;
+        const uint64_t* words = OverflowBin(cell);
+        const uint64_t* summary = words + words_per_cell_;
         for (uint32_t s = 0; s < summary_per_cell_; ++s) {
           for (uint64_t sw = summary[s]; sw != 0; sw &= sw - 1) {
             const uint32_t w = s * 64 + static_cast<uint32_t>(std::countr_zero(sw));
@@ -89,9 +91,9 @@ class SearchLineIndex {
 
   std::size_t MemoryBytes() const {
     return pixel_slots_.capacity() * sizeof(SlotWord) +
-           (bits_.capacity() + summary_.capacity() + overflow_pixels_.capacity()) *
-               sizeof(uint64_t) +
-           (slot_id_.capacity() + last_cell_.capacity()) * sizeof(uint32_t) +
+           (overflow_pool_.capacity() + overflow_pixels_.capacity()) * sizeof(uint64_t) +
+           (slot_id_.capacity() + last_cell_.capacity() + overflow_bin_.capacity()) *
+               sizeof(uint32_t) +
            (slot_count_.capacity() + last_slot_.capacity()) * sizeof(int8_t);
   }
   // Lines that found their cell full (their cells use the slower overflow bin).
@@ -99,6 +101,13 @@ class SearchLineIndex {
 
  private:
   static constexpr uint32_t kNoCell = 0xFFFFFFFFu;
+  static constexpr uint32_t kNoBin = 0xFFFFFFFFu;
+
+  // A bin: words_per_cell_ id words, then summary_per_cell_ summary words.
+  std::size_t BinWords() const { return words_per_cell_ + summary_per_cell_; }
+  uint64_t* OverflowBin(std::size_t cell) {
+    return overflow_pool_.data() + static_cast<std::size_t>(overflow_bin_[cell]) * BinWords();
+  }
 
   std::size_t Cell(int32_t x, int32_t y) const {
     return static_cast<std::size_t>(y >> kCellShift) * cells_x_ +
@@ -118,9 +127,16 @@ class SearchLineIndex {
       slot_id_[cell * kSlotsPerCell + static_cast<std::size_t>(slot)] = id.value;
     } else {
       ++overflows_;
+      if (overflow_bin_[cell] == kNoBin) {
+        // A fresh bin from the pool (zeroed: Prepare() clears every bin handed out before).
+        overflow_bin_[cell] = bins_used_++;
+        const std::size_t need = static_cast<std::size_t>(bins_used_) * BinWords();
+        if (overflow_pool_.size() < need) overflow_pool_.resize(need, 0);
+      }
+      uint64_t* words = OverflowBin(cell);
       const uint32_t w = id.value >> 6;
-      bits_[cell * words_per_cell_ + w] |= uint64_t{1} << (id.value & 63);
-      summary_[cell * summary_per_cell_ + (w >> 6)] |= uint64_t{1} << (w & 63);
+      words[w] |= uint64_t{1} << (id.value & 63);
+      words[words_per_cell_ + (w >> 6)] |= uint64_t{1} << (w & 63);
     }
     last_cell_[id.value] = static_cast<uint32_t>(cell);
     last_slot_[id.value] = static_cast<int8_t>(slot);
@@ -141,13 +157,14 @@ class SearchLineIndex {
   uint32_t words_per_cell_ = 0;
   uint32_t summary_per_cell_ = 0;
   uint64_t overflows_ = 0;
-  std::vector<SlotWord> pixel_slots_;      // per pixel: slots of the lines that drew it
-  std::vector<uint32_t> slot_id_;          // per cell: kSlotsPerCell search-line ids
-  std::vector<int8_t> slot_count_;         // per cell: slots handed out (<= 64)
-  std::vector<uint32_t> last_cell_;        // per search line: the cell of its last pixel
-  std::vector<int8_t> last_slot_;          // per search line: its slot there (-1: overflow)
-  std::vector<uint64_t> bits_;             // overflow bins: per cell, a bitset over ids
-  std::vector<uint64_t> summary_;          // per cell: which overflow words are non-zero
+  std::vector<SlotWord> pixel_slots_;    // per pixel: slots of the lines that drew it
+  std::vector<uint32_t> slot_id_;        // per cell: kSlotsPerCell search-line ids
+  std::vector<int8_t> slot_count_;       // per cell: slots handed out (<= 64)
+  std::vector<uint32_t> last_cell_;      // per search line: the cell of its last pixel
+  std::vector<int8_t> last_slot_;        // per search line: its slot there (-1: overflow)
+  std::vector<uint32_t> overflow_bin_;   // per cell: its overflow bin, or kNoBin
+  std::vector<uint64_t> overflow_pool_;  // the bins handed out, back to back
+  uint32_t bins_used_ = 0;
   std::vector<uint64_t> overflow_pixels_;  // one bit per pixel: an overflow line drew it
 };
 

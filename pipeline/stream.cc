@@ -31,6 +31,10 @@ StreamProcessor::StreamProcessor(const StreamOptions& options)
   const int t = impl_->executor.threads();
   const int slots = options.frames_in_flight > 0 ? options.frames_in_flight : (t == 1 ? 1 : t + 1);
   pool_.resize(static_cast<std::size_t>(slots));
+  // OpenCV initialises its colour-conversion dispatch on first use (about 5 ms here): pay it
+  // now, not inside the first frame's budget.
+  cv::Mat tiny(2, 2, CV_8UC3, cv::Scalar::all(0)), tiny_gray;
+  (void)ToGray8(tiny, tiny_gray);
 }
 
 StreamProcessor::~StreamProcessor() = default;
