@@ -67,7 +67,6 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
 
   // Our own copy: T-junctions split lines, one piece per T, at most one T per line end.
   const uint32_t n = lines.Size();
-  originals_ = n;
   lines_.Reserve(3 * static_cast<std::size_t>(n) + 16);
   lines_.Clear();
   for (uint32_t i = 0; i < n; ++i) {

@@ -147,7 +147,6 @@ class LineGrouper {
   std::vector<uint32_t> rank_;
   uint32_t active_ = 0;
   std::vector<uint8_t> growing_;  // per original line: its search lines that can still grow
-  uint32_t originals_ = 0;
   SearchLineStore search_;
   SearchLineIndex index_;
   CollinearityStore coll_;

@@ -79,14 +79,14 @@ class SearchLineIndex {
         }
       }
     }
-    Set(id, cell, pixel, slot);
+    Set(pixel, slot);
   }
 
   // Records id at (x, y) without looking for hits (a line's own edge E is drawn whole at
   // registration, reference 3.2).
   void Record(SearchLineId id, int32_t x, int32_t y) {
     const std::size_t cell = Cell(x, y);
-    Set(id, cell, Pixel(x, y), SlotOf(id, cell));
+    Set(Pixel(x, y), SlotOf(id, cell));
   }
 
   std::size_t MemoryBytes() const {
@@ -142,7 +142,8 @@ class SearchLineIndex {
     last_slot_[id.value] = static_cast<int8_t>(slot);
     return slot;
   }
-  void Set(SearchLineId, std::size_t, std::size_t pixel, int slot) {
+  // Marks the pixel as drawn by the line in `slot` (or by an overflow line, slot < 0).
+  void Set(std::size_t pixel, int slot) {
     if (slot >= 0) {
       pixel_slots_[pixel] = static_cast<SlotWord>(pixel_slots_[pixel] | (1u << slot));
     } else {
