@@ -100,6 +100,10 @@ class LineGrouper {
   const LJunctionStore& l_junctions() const { return ljct_; }
   const TJunctionStore& t_junctions() const { return tjct_; }
   const SearchLineStore& search_lines() const { return search_; }
+  const LineEndLinks& links() const { return links_; }
+  const EdgeSegmentStore& segments() const { return *segments_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
   const LineGroupingSummary& summary() const { return summary_; }
   // The original line a piece came from (itself when never split).
   LineId original(LineId piece) const { return LineId(original_[piece.value]); }

@@ -22,7 +22,7 @@ Status StreamOptions::Validate() const {
   if (budget.ms < 0 && budget.cycles < 0) {
     return InvalidArgument("the budget needs milliseconds or cycles");
   }
-  if (Status s = grouping.Validate(); !s.ok()) return s;
+  if (Status s = gestalts.Validate(); !s.ok()) return s;
   return low_level.Validate();
 }
 
@@ -61,7 +61,7 @@ void StreamProcessor::Group(Frame& frame) {
   try {
     const auto start = std::chrono::steady_clock::now();
     const LowLevelFrame& ll = frame.low_level;
-    frame.grouper.Prepare(ll.lines(), ll.segments(), ll.summary(), options_.grouping);
+    frame.gestalts.Prepare(ll.lines(), ll.segments(), ll.summary(), options_.gestalts);
     Budget budget = options_.budget;
     if (budget.ms >= 0) {
       // What is left of the frame's budget after the low-level stage and Prepare().
@@ -70,7 +70,7 @@ void StreamProcessor::Group(Frame& frame) {
               .count();
       budget.ms = std::max(0.0, budget.ms - frame.detect_ms - prepare_ms);
     }
-    frame.grouper.Run(budget);
+    frame.gestalts.Run(budget);
     frame.total_ms =
         frame.detect_ms +
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -18,7 +18,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "engine/line_grouping.h"
+#include "engine/gestalt_tree.h"
 #include "engine/low_level.h"
 #include "engine/status.h"
 
@@ -28,7 +28,7 @@ struct StreamOptions {
   int threads = 0;           // 0: all hardware threads; 1: serial
   int frames_in_flight = 0;  // pool size; 0: threads + 1 (one frame per thread plus the sink's)
   LowLevelOptions low_level;
-  LineGroupingOptions grouping;
+  GestaltOptions gestalts;  // the grouping, closures ... cubes
   // Per frame. Milliseconds cover the whole frame's compute (grey conversion, low-level stage
   // and grouping; not decoding or waiting in the pipeline): grouping gets what the low-level
   // stage left. Cycles bound the grouping alone (reproducible runs). Both may be set.
@@ -43,7 +43,7 @@ struct Frame {
   cv::Mat image;  // as loaded (kept for overlays)
   cv::Mat gray;   // 8-bit grey, what the kernels read
   LowLevelFrame low_level;
-  LineGrouper grouper;
+  GestaltTree gestalts;
   double detect_ms = 0;  // grey conversion + low-level stage, wall clock
   double total_ms = 0;   // detect_ms + grouping, wall clock
 };

@@ -76,7 +76,7 @@ int RunDetect(const DetectOptions& options) {
   const std::vector<Job> jobs = ExpandInputs(options.inputs);
   StreamOptions stream = options.stream;
   stream.threads = options.threads;
-  stream.grouping.seed = options.seed;
+  stream.gestalts.lines.seed = options.seed;
   // A cycle budget alone is reproducible: the clock is then not consulted at all.
   stream.budget = options.budget_cycles >= 0 ? Budget::Cycles(options.budget_cycles)
                                              : Budget::Milliseconds(options.budget_ms);
@@ -115,7 +115,7 @@ int RunDetect(const DetectOptions& options) {
                    2 * kGradientBorder + 1, 2 * kGradientBorder + 1);
     }
     total_ms += frame.total_ms;
-    const LineGrouper& grouper = frame.grouper;
+    const LineGrouper& grouper = frame.gestalts.grouper();
     const std::vector<Segment2> lines = SegmentsOf(grouper.lines());
     const std::string stem = job.path.stem().string();
     if (options.out_dir) {
@@ -127,6 +127,14 @@ int RunDetect(const DetectOptions& options) {
           header, lines,
           {{"low_level", SummaryJson(summary)}, {"grouping", SummaryJson(grouper.summary())}});
       doc["gestalts"]["junctions"] = JunctionsJson(grouper);
+      doc["shapes"] = ShapesJson(frame.gestalts);
+      AddGestaltsJson(frame.gestalts, doc["gestalts"]);
+      const GestaltCounts n = frame.gestalts.counts();
+      doc["summary"]["gestalts"] = {{"closures", n.closures},
+                                    {"rectangles", n.rectangles},
+                                    {"flaps", n.flaps},
+                                    {"cubes", n.cubes},
+                                    {"closure_searches", n.closure_searches}};
       if (options.budget_cycles >= 0) doc["budget_cycles"] = options.budget_cycles;
       doc["seed"] = options.seed;
       const Status s = WriteJson(*options.out_dir / (stem + ".json"), doc);

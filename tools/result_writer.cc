@@ -119,6 +119,122 @@ nlohmann::json ResultJson(const ResultHeader& header, const std::vector<Segment2
   return doc;
 }
 
+namespace {
+nlohmann::json PointJson(Vec2 p) { return nlohmann::json::array({Round2(p.x), Round2(p.y)}); }
+nlohmann::json PointsJson(const std::vector<Vec2>& ps) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const Vec2& p : ps) a.push_back(PointJson(p));
+  return a;
+}
+template <typename Id>
+nlohmann::json MaskedJson(Id by) {
+  return by.valid() ? nlohmann::json(by.value) : nlohmann::json();
+}
+nlohmann::json CubePartsJson(const CubeStore& cubes, CubeId id) {
+  nlohmann::json flaps = nlohmann::json::array();
+  for (int k = 0; k < 3; ++k) {
+    if (cubes.flap(id, k) != CubeId::kInvalid) flaps.push_back(cubes.flap(id, k));
+  }
+  nlohmann::json parts = {{"flaps", std::move(flaps)}};
+  const uint32_t l = cubes.closing_l_junction(id);
+  parts["closing_l_junction"] = l != CubeId::kInvalid ? nlohmann::json(l) : nlohmann::json();
+  return parts;
+}
+}  // namespace
+
+nlohmann::json ShapesJson(const GestaltTree& tree) {
+  nlohmann::json out = nlohmann::json::array();
+  const CubeStore& cubes = tree.cubes();
+  std::vector<uint32_t> order;
+  for (uint32_t i = 0; i < cubes.Size(); ++i) {
+    if (!cubes.masked(CubeId(i))) order.push_back(i);
+  }
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return cubes.sig(CubeId(a)) != cubes.sig(CubeId(b))
+               ? cubes.sig(CubeId(a)) > cubes.sig(CubeId(b))
+               : a < b;
+  });
+  for (uint32_t i : order) {
+    const CubeId id(i);
+    const auto& v = cubes.geometry(id).v;
+    out.push_back({{"type", "cube"},
+                   {"score", cubes.sig(id)},
+                   {"outline", PointsJson(cubes.Outline(id))},
+                   {"vertices", PointsJson({v.begin(), v.begin() + 7})},
+                   {"hidden_vertex", PointJson(v[7])},
+                   {"cube_id", i},
+                   {"parts", CubePartsJson(cubes, id)}});
+  }
+  return out;
+}
+
+void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
+  const ClosureStore& closures = tree.closures();
+  nlohmann::json cl = nlohmann::json::array();
+  for (uint32_t i = 0; i < closures.Size(); ++i) {
+    const ClosureId id(i);
+    nlohmann::json vertices = nlohmann::json::array(), lines = nlohmann::json::array(),
+                   junctions = nlohmann::json::array();
+    for (uint32_t k = 0; k < closures.size(id); ++k) {
+      const ClosureStep& s = closures.step(id, k);
+      vertices.push_back(PointJson({s.x, s.y}));
+      lines.push_back(s.line);
+      junctions.push_back({{"type", JunctionTypeName(s.junction_type)}, {"id", s.junction}});
+    }
+    cl.push_back({{"vertices", std::move(vertices)},
+                  {"lines", std::move(lines)},
+                  {"junctions", std::move(junctions)},
+                  {"sig", closures.sig(id)},
+                  {"masked_by", MaskedJson(closures.masked_by(id))}});
+  }
+  const RectangleStore& rects = tree.rectangles();
+  nlohmann::json rs = nlohmann::json::array();
+  for (uint32_t i = 0; i < rects.Size(); ++i) {
+    const RectangleId id(i);
+    const auto& c = rects.corners(id);
+    rs.push_back({{"vertices", PointsJson({c.begin(), c.end()})},
+                  {"closure", rects.closure(id).value},
+                  {"l_junctions",
+                   {rects.l_junction(id, 0), rects.l_junction(id, 1), rects.l_junction(id, 2),
+                    rects.l_junction(id, 3)}},
+                  {"parallelity", rects.parallelity(id)},
+                  {"support", rects.support(id)},
+                  {"sig", rects.sig(id)},
+                  {"masked_by", MaskedJson(rects.masked_by(id))}});
+  }
+  const FlapStore& flaps = tree.flaps();
+  nlohmann::json fs = nlohmann::json::array();
+  for (uint32_t i = 0; i < flaps.Size(); ++i) {
+    const FlapId id(i);
+    const FlapGeometry& g = flaps.geometry(id);
+    fs.push_back({{"vertices", PointsJson({g.inner[0], g.inner[1], g.outer[0][0], g.outer[0][1],
+                                           g.outer[1][0], g.outer[1][1]})},
+                  {"rectangles", {flaps.rectangle(id, 0).value, flaps.rectangle(id, 1).value}},
+                  {"mean_gap", Round2(flaps.mean_gap(id))},
+                  {"sig", flaps.sig(id)},
+                  {"masked_by", MaskedJson(flaps.masked_by(id))}});
+  }
+  const CubeStore& cubes = tree.cubes();
+  nlohmann::json cs = nlohmann::json::array();
+  for (uint32_t i = 0; i < cubes.Size(); ++i) {
+    const CubeId id(i);
+    const auto& v = cubes.geometry(id).v;
+    cs.push_back({{"kind", cubes.kind(id) == CubeKind::kThreeFlaps ? "three_flaps" : "closed_flap"},
+                  {"vertices", PointsJson({v.begin(), v.begin() + 7})},
+                  {"hidden_vertex", PointJson(v[7])},
+                  {"parts", CubePartsJson(cubes, id)},
+                  {"parallelity", Round2(cubes.parallelity(id))},
+                  {"ratio", Round2(cubes.ratio(id))},
+                  {"valid", cubes.valid(id)},
+                  {"sig", cubes.sig(id)},
+                  {"masked_by", MaskedJson(cubes.masked_by(id))}});
+  }
+  gestalts["closures"] = std::move(cl);
+  gestalts["rectangles"] = std::move(rs);
+  gestalts["flaps"] = std::move(fs);
+  gestalts["cubes"] = std::move(cs);
+}
+
 Status WriteJson(const std::filesystem::path& path, const nlohmann::json& doc) {
   std::ofstream out(path);
   if (!out) return NotFound("cannot write " + path.string());

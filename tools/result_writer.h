@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/gestalt_tree.h"
 #include "engine/line_grouping.h"
 #include "engine/lines.h"
 #include "engine/low_level.h"
@@ -44,6 +45,17 @@ nlohmann::json SummaryJson(const LineGroupingSummary& s);
 // written with them). L: lines [left arm, right arm] and "arms", the unit directions from the
 // corner along each arm; collinear: the two lines and "gap"; T: [pole, left bar, right bar].
 nlohmann::json JunctionsJson(const LineGrouper& grouper);
+
+// shapes: one {"type": "cube", "score", "outline", "vertices", "hidden_vertex", "parts"} per
+// unmasked, valid cube (reference 10: the output is the unmasked Gestalts of the top type);
+// score = the cube's significance; outline = convex hull of its 7 visible vertices and the
+// estimated hidden one.
+nlohmann::json ShapesJson(const GestaltTree& tree);
+
+// gestalts.closures / rectangles / flaps / cubes: every hypothesis with its vertices, the ids
+// of its parts, its significance and "masked_by" (id of the stronger hypothesis of the same
+// type that masks it, or null).
+void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts);
 
 // Writes `doc` to `path` (compact, one line). Returns a Status naming
 // the problem.

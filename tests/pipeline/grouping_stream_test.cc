@@ -49,8 +49,8 @@ std::vector<Grouped> RunStream(int threads, int frames_in_flight) {
   StreamProcessor processor(options);
   std::vector<Grouped> out;
   processor.Run(kFrames, MakeFrame, [&](const Frame& f) {
-    out.push_back({f.index, f.status.ok(), RecordsOf(f.grouper.lines()),
-                   JunctionRecordsOf(f.grouper), f.grouper.summary()});
+    out.push_back({f.index, f.status.ok(), RecordsOf(f.gestalts.grouper().lines()),
+                   JunctionRecordsOf(f.gestalts.grouper()), f.gestalts.grouper().summary()});
   });
   return out;
 }

@@ -1,0 +1,298 @@
+#include "engine/cubes.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gestalt {
+
+namespace {
+constexpr uint32_t kNone = 0xFFFFFFFFu;
+
+Vec2 ArmDirection(const LineStore& lines, uint32_t line, int end) {
+  const LineId id(line);
+  const Vec2 p1{lines.x1(id), lines.y1(id)}, p2{lines.x2(id), lines.y2(id)};
+  return Normalized(end == 0 ? p2 - p1 : p1 - p2);
+}
+
+double DirectedAngle(Vec2 a, Vec2 b) {
+  return std::acos(std::clamp(Dot(Normalized(a), Normalized(b)), -1.0, 1.0));
+}
+
+// Is p strictly inside the convex polygon `hull` (positive shoelace area)?
+bool Inside(const std::vector<Vec2>& hull, Vec2 p) {
+  if (hull.size() < 3) return false;
+  for (std::size_t k = 0; k < hull.size(); ++k) {
+    if (Cross(hull[(k + 1) % hull.size()] - hull[k], p - hull[k]) <= 0) return false;
+  }
+  return true;
+}
+}  // namespace
+
+// --- store ---
+
+CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
+                         const std::array<uint32_t, 3>& flaps, uint32_t closing_l,
+                         double parallelity, double ratio, double sig, bool valid) {
+  const CubeId id(Size());
+  kind_.push_back(kind);
+  geo_.push_back(geo);
+  flaps_.push_back(flaps);
+  closing_l_.push_back(closing_l);
+  parallelity_.push_back(static_cast<float>(parallelity));
+  ratio_.push_back(static_cast<float>(ratio));
+  sig_.push_back(static_cast<float>(sig));
+  valid_.push_back(valid ? 1 : 0);
+  Vec2 c{0, 0};
+  for (int k = 1; k <= 6; ++k) c = c + geo.v[k] * (1.0 / 6);
+  double r = 0;
+  for (int k = 1; k <= 6; ++k) r = std::max(r, Distance(c, geo.v[k]));
+  centre_.push_back(c);
+  radius_.push_back(static_cast<float>(r));
+  masked_by_.push_back(CubeId::kInvalid);
+  MaskNew(id.value);
+  return id;
+}
+
+std::vector<Vec2> CubeStore::Outline(CubeId c) const {
+  const auto& v = geo_[c.value].v;
+  return ConvexHull({v.begin(), v.end()});
+}
+
+void CubeStore::MaskNew(uint32_t k) {
+  const auto masks = [&](uint32_t j, uint32_t i) {
+    return valid_[j] != 0 && sig_[j] > sig_[i] && Distance(centre_[j], centre_[i]) < radius_[i];
+  };
+  const auto stronger = [&](uint32_t a, uint32_t b) { return sig_[a] > sig_[b]; };
+  for (uint32_t i = 0; i < k; ++i) {
+    if (masks(k, i) && (masked_by_[i] == CubeId::kInvalid || stronger(k, masked_by_[i]))) {
+      masked_by_[i] = k;
+    }
+    if (masks(i, k) && (masked_by_[k] == CubeId::kInvalid || stronger(i, masked_by_[k]))) {
+      masked_by_[k] = i;
+    }
+  }
+}
+
+// --- former ---
+
+void CubeFormer::Prepare(const CubeOptions& options) {
+  options_ = options;
+  store_.Clear();
+  candidates_.clear();
+  flap_of_pair_.clear();
+  seen_.clear();
+}
+
+bool CubeFormer::Measure(const CubeOptions& o, CubeGeometry& geo, double& parallelity,
+                         double& ratio) {
+  auto& v = geo.v;
+  const Vec2 c = v[0];
+  const double k = o.hidden_shortening;
+  v[7] = ((v[4] + (v[3] - c) * k) + (v[5] + (v[1] - c) * k) + (v[6] + (v[2] - c) * k)) * (1.0 / 3);
+  // The 3 visible edges of each direction (header: layout).
+  const std::array<std::array<std::array<int, 2>, 3>, 3> edges = {{
+      {{{0, 1}, {2, 4}, {3, 6}}},
+      {{{0, 2}, {1, 4}, {3, 5}}},
+      {{{0, 3}, {2, 5}, {1, 6}}},
+  }};
+  parallelity = 0;
+  std::array<double, 3> mean_len{};
+  for (int d = 0; d < 3; ++d) {
+    std::array<Vec2, 3> e;
+    for (int q = 0; q < 3; ++q) {
+      e[q] = v[edges[d][q][1]] - v[edges[d][q][0]];
+      mean_len[d] += Norm(e[q]) / 3;
+    }
+    parallelity +=
+        UndirectedAngle(e[0], e[1]) + UndirectedAngle(e[1], e[2]) + UndirectedAngle(e[2], e[0]);
+  }
+  const double lo = *std::min_element(mean_len.begin(), mean_len.end());
+  const double hi = *std::max_element(mean_len.begin(), mean_len.end());
+  ratio = lo > 1e-9 ? hi / lo : 1e9;
+  // Three faces seen: the common vertex lies inside the silhouette of the other six.
+  const bool centre_inside = Inside(ConvexHull({v.begin() + 1, v.begin() + 7}), c);
+  return centre_inside && parallelity <= o.max_parallelity && ratio <= o.max_ratio;
+}
+
+void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const FlapStore& flaps,
+                        FlapId f, std::vector<CubeId>& created) {
+  created.clear();
+  const RectangleId a = flaps.rectangle(f, 0), b = flaps.rectangle(f, 1);
+  const auto key = [](RectangleId x, RectangleId y) {
+    return std::make_pair(std::min(x.value, y.value), std::max(x.value, y.value));
+  };
+  flap_of_pair_.emplace(key(a, b), f.value);
+  // Way 1: F = {A, B}, F1 = {A, X} (or {B, X}), F2 = the other two.
+  bool triple = false;
+  for (uint32_t o = 0; o < f.value; ++o) {
+    const FlapId f1(o);
+    const RectangleId c0 = flaps.rectangle(f1, 0), c1 = flaps.rectangle(f1, 1);
+    RectangleId shared, open_f, open_f1;
+    if (c0 == a || c1 == a) {
+      shared = a;
+      open_f = b;
+      open_f1 = c0 == a ? c1 : c0;
+    } else if (c0 == b || c1 == b) {
+      shared = b;
+      open_f = a;
+      open_f1 = c0 == b ? c1 : c0;
+    } else {
+      continue;
+    }
+    if (open_f1 == open_f || open_f1 == shared) continue;
+    const auto it = flap_of_pair_.find(key(open_f, open_f1));
+    if (it == flap_of_pair_.end()) continue;
+    triple = true;
+    FromThreeRectangles(rects, flaps, {f.value, o, it->second}, {shared, open_f, open_f1}, created);
+  }
+  // Way 2 (reference 8.2: only when no 3-flap cube exists): candidates for a closing corner.
+  if (triple) return;
+  const FlapGeometry& geo = flaps.geometry(f);
+  for (int k = 0; k < 2; ++k) {
+    const Vec2 c = geo.inner[k], r = geo.outer[0][k], q = geo.outer[1][k];
+    const Vec2 p = r + q - c;
+    Candidate cand{f.value,
+                   k,
+                   p,
+                   std::max(options_.close_min_px,
+                            options_.close_fraction * std::min(Distance(r, c), Distance(q, c))),
+                   Normalized(r - p),
+                   Normalized(q - p),
+                   false};
+    for (uint32_t l = 0; l < g.l_junctions().Size() && !cand.closed; ++l) {
+      TryClose(g, flaps, cand, l, created);
+    }
+    if (!cand.closed) candidates_.push_back(cand);
+  }
+}
+
+void CubeFormer::OnLJunction(const LineGrouper& g, const FlapStore& flaps, uint32_t l,
+                             std::vector<CubeId>& created) {
+  created.clear();
+  for (Candidate& c : candidates_) {
+    if (!c.closed) TryClose(g, flaps, c, l, created);
+  }
+}
+
+bool CubeFormer::TryClose(const LineGrouper& g, const FlapStore& flaps, Candidate& c, uint32_t l,
+                          std::vector<CubeId>& created) {
+  const LJunctionStore& lj = g.l_junctions();
+  const LJunctionId j(l);
+  const Vec2 p{lj.x(j), lj.y(j)};
+  if (Distance(p, c.predicted) > c.radius) return false;
+  const Vec2 dl = ArmDirection(g.lines(), lj.line(j, 0).value, lj.end(j, 0));
+  const Vec2 dr = ArmDirection(g.lines(), lj.line(j, 1).value, lj.end(j, 1));
+  const double a = options_.close_angle;
+  const bool fits = (DirectedAngle(dl, c.to_r) <= a && DirectedAngle(dr, c.to_q) <= a) ||
+                    (DirectedAngle(dl, c.to_q) <= a && DirectedAngle(dr, c.to_r) <= a);
+  if (!fits) return false;
+  c.closed = true;
+  const FlapGeometry& fg = flaps.geometry(FlapId(c.flap));
+  const int k = c.centre;
+  CubeGeometry geo;
+  // C, V1 = the shared edge's other end, V2 = oR(C), V3 = oR'(C), F12 = oR(V1), F23 = the
+  // closing corner, F31 = oR'(V1).
+  geo.v = {fg.inner[k], fg.inner[1 - k],    fg.outer[0][k], fg.outer[1][k], fg.outer[0][1 - k],
+           p,           fg.outer[1][1 - k], Vec2{}};
+  double parallelity, ratio;
+  const bool valid = Measure(options_, geo, parallelity, ratio);
+  const double sig =
+      3.0 * flaps.sig(FlapId(c.flap)) / (2.0 * std::max(parallelity, options_.min_parallelity));
+  created.push_back(store_.Append(CubeKind::kClosedFlap, geo, {c.flap, kNone, kNone}, l,
+                                  parallelity, ratio, sig, valid));
+  return true;
+}
+
+void CubeFormer::FromThreeRectangles(const RectangleStore& rects, const FlapStore& flaps,
+                                     const std::array<uint32_t, 3>& flap_ids,
+                                     const std::array<RectangleId, 3>& r,
+                                     std::vector<CubeId>& created) {
+  std::array<uint32_t, 3> key = {r[0].value, r[1].value, r[2].value};
+  std::sort(key.begin(), key.end());
+  const uint64_t h = (static_cast<uint64_t>(key[0]) * 0x9E3779B97F4A7C15ull) ^
+                     (static_cast<uint64_t>(key[1]) * 0xBF58476D1CE4E5B9ull) ^
+                     (static_cast<uint64_t>(key[2]) * 0x94D049BB133111EBull);
+  if (!seen_.insert(h).second) return;
+  double min_side = 1e300;
+  for (const RectangleId x : r) {
+    const auto& q = rects.corners(x);
+    for (int k = 0; k < 4; ++k) min_side = std::min(min_side, Distance(q[k], q[(k + 1) % 4]));
+  }
+  const double tol = std::max(options_.merge_min_px, options_.merge_fraction * min_side);
+  struct Cluster {
+    Vec2 sum;
+    int n;
+    uint8_t rects;  // bit per rectangle
+    Vec2 mean() const { return sum * (1.0 / n); }
+  };
+  std::vector<Cluster> cl;
+  for (int i = 0; i < 3; ++i) {
+    for (const Vec2& p : rects.corners(r[i])) {
+      int best = -1;
+      double best_d = tol;
+      for (std::size_t q = 0; q < cl.size(); ++q) {
+        if (cl[q].rects & (1u << i)) continue;
+        const double d = Distance(cl[q].mean(), p);
+        if (d <= best_d) {
+          best_d = d;
+          best = static_cast<int>(q);
+        }
+      }
+      if (best < 0) {
+        cl.push_back({p, 1, static_cast<uint8_t>(1u << i)});
+      } else {
+        cl[best].sum = cl[best].sum + p;
+        ++cl[best].n;
+        cl[best].rects = static_cast<uint8_t>(cl[best].rects | (1u << i));
+      }
+    }
+  }
+  if (cl.size() != 7) return;
+  // Faces: rect 0 = {C, V1, V2, F12}, rect 1 = {C, V2, V3, F23}, rect 2 = {C, V3, V1, F31}.
+  CubeGeometry geo;
+  int found = 0;
+  for (const Cluster& c : cl) {
+    switch (c.rects) {
+      case 0b111:
+        geo.v[0] = c.mean();
+        found |= 1 << 0;
+        break;
+      case 0b101:
+        geo.v[1] = c.mean();
+        found |= 1 << 1;
+        break;
+      case 0b011:
+        geo.v[2] = c.mean();
+        found |= 1 << 2;
+        break;
+      case 0b110:
+        geo.v[3] = c.mean();
+        found |= 1 << 3;
+        break;
+      case 0b001:
+        geo.v[4] = c.mean();
+        found |= 1 << 4;
+        break;
+      case 0b010:
+        geo.v[5] = c.mean();
+        found |= 1 << 5;
+        break;
+      case 0b100:
+        geo.v[6] = c.mean();
+        found |= 1 << 6;
+        break;
+      default:
+        return;
+    }
+  }
+  if (found != 0x7F) return;
+  double parallelity, ratio;
+  const bool valid = Measure(options_, geo, parallelity, ratio);
+  double flap_sig = 0;
+  for (uint32_t f : flap_ids) flap_sig += flaps.sig(FlapId(f));
+  const double sig = flap_sig / (2.0 * std::max(parallelity, options_.min_parallelity));
+  created.push_back(
+      store_.Append(CubeKind::kThreeFlaps, geo, flap_ids, kNone, parallelity, ratio, sig, valid));
+}
+
+}  // namespace gestalt

@@ -1,0 +1,143 @@
+// Cubes: three faces of a cuboid meeting in one vertex (reference vs3-algorithms.md section 8).
+//
+// Two ways to a cube, both on the arrival of a new flap (and, for the second, of a new
+// L-junction):
+//  1. Three flaps made of three rectangles pairwise (8.1): F = {A, B}, F1 = {A, X}, F2 = {B, X}.
+//     The 12 rectangle corners merge into the 7 visible vertices (1 shared by three faces, 3
+//     by two, 3 by one); anything else is not a cube.
+//  2. A flap closed by an L-junction (8.2): for each end C of the flap's shared edge, the third
+//     face would be the parallelogram C, oR(C), oR'(C) and P = oR(C) + oR'(C) - C. An L-junction
+//     within close_radius of P whose arms point at oR(C) and oR'(C) (within close_angle)
+//     closes it -- one that exists already, or one that the search finds later (the flap stays
+//     a candidate). Decision: the reference collects candidate lines along arm and
+//     collinearity chains from the flap's outer corners; we test the corner geometrically,
+//     which finds the same junction without the chain walk.
+// Geometry: centre vertex C, its neighbours V1..V3, the far corners F12, F23, F31 of the three
+// faces; the hidden vertex is the mean of F12 + k (V3 - C), F23 + k (V1 - C), F31 + k (V2 - C),
+// with k = hidden_shortening (reference 0.9, perspective shortening).
+// Tests (8.3): parallelity = sum over the 3 edge directions of the undirected angle between
+// each pair of the 3 visible parallel edges, masked above max_parallelity; edge-length ratio
+// between directions outside [1 / max_ratio, max_ratio] masked. sig = sum of flap sigs /
+// (2 parallelity) (way 2: 3 sig(flap) / (2 parallelity)). Masking (incremental, exact): cube i
+// is masked by the strongest valid j with sig_j > sig_i whose centre lies within i's radius.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <unordered_set>
+#include <vector>
+
+#include "engine/flaps.h"
+#include "engine/geometry.h"
+#include "engine/line_grouping.h"
+#include "engine/rectangles.h"
+
+namespace gestalt {
+
+using CubeId = TypedId<struct CubeTag>;
+
+struct CubeOptions {
+  // Reference 8.3: parallelity above 3.0 rad over 4 x 3 edge pairs masks; we sum the 3 pairs
+  // of the 3 visible edges of each direction (9 pairs), so 3.0 * 9 / 12.
+  double max_parallelity = 2.25;
+  // Reference 8.3 maxRatio: a direction's mean edge more than 5 times another's masks.
+  double max_ratio = 5.0;
+  // sig divides by 2 parallelity; a drawn cube can be exactly parallel (0.05 rad ~ 3 deg).
+  double min_parallelity = 0.05;
+  // Reference 8.1: hidden-vertex prediction scale (perspective shortening).
+  double hidden_shortening = 0.9;
+  // Corners of different faces closer than this fraction of the shortest face side (or
+  // merge_min_px) are one vertex.
+  double merge_fraction = 0.3;
+  double merge_min_px = 4.0;
+  // Way 2: the closing L-junction lies within max(close_min_px, close_fraction * shorter
+  // predicted edge) of the predicted corner, its arms within close_angle of the edges.
+  double close_fraction = 0.25;
+  double close_min_px = 3.0;
+  double close_angle = 0.3490658503988659;  // 20 deg, the rectangles' parallelity scale
+};
+
+enum class CubeKind : uint8_t { kThreeFlaps = 0, kClosedFlap = 1 };
+
+// Vertex layout: v[0] = C (three faces), v[1..3] = V1..V3 (two faces), v[4] = F12, v[5] = F23,
+// v[6] = F31 (one face), v[7] = the hidden vertex (estimated).
+struct CubeGeometry {
+  std::array<Vec2, 8> v;
+};
+
+class CubeStore {
+ public:
+  void Clear() { *this = CubeStore(); }
+  CubeId Append(CubeKind kind, const CubeGeometry& geo, const std::array<uint32_t, 3>& flaps,
+                uint32_t closing_l, double parallelity, double ratio, double sig, bool valid);
+  uint32_t Size() const { return static_cast<uint32_t>(kind_.size()); }
+  CubeKind kind(CubeId c) const { return kind_[c.value]; }
+  const CubeGeometry& geometry(CubeId c) const { return geo_[c.value]; }
+  // Flaps used (way 2: one flap, the other two entries invalid).
+  uint32_t flap(CubeId c, int k) const { return flaps_[c.value][k]; }
+  uint32_t closing_l_junction(CubeId c) const { return closing_l_[c.value]; }
+  float parallelity(CubeId c) const { return parallelity_[c.value]; }
+  float ratio(CubeId c) const { return ratio_[c.value]; }
+  float sig(CubeId c) const { return sig_[c.value]; }
+  // Passed the geometry tests (8.3); invalid cubes are kept but masked.
+  bool valid(CubeId c) const { return valid_[c.value] != 0; }
+  CubeId masked_by(CubeId c) const { return CubeId(masked_by_[c.value]); }
+  bool masked(CubeId c) const { return !valid(c) || masked_by_[c.value] != CubeId::kInvalid; }
+  // Convex hull of the 7 visible and the hidden vertex: the cuboid's silhouette.
+  std::vector<Vec2> Outline(CubeId c) const;
+  std::vector<std::size_t> ColumnSizes() const {
+    return {kind_.size(),        geo_.size(),    flaps_.size(),    closing_l_.size(),
+            parallelity_.size(), ratio_.size(),  sig_.size(),      valid_.size(),
+            centre_.size(),      radius_.size(), masked_by_.size()};
+  }
+
+ private:
+  void MaskNew(uint32_t k);
+  std::vector<CubeKind> kind_;
+  std::vector<CubeGeometry> geo_;
+  std::vector<std::array<uint32_t, 3>> flaps_;
+  std::vector<uint32_t> closing_l_;
+  std::vector<float> parallelity_, ratio_, sig_;
+  std::vector<uint8_t> valid_;
+  std::vector<Vec2> centre_;
+  std::vector<float> radius_;
+  std::vector<uint32_t> masked_by_;
+};
+
+class CubeFormer {
+ public:
+  void Prepare(const CubeOptions& options);
+  void OnFlap(const LineGrouper& g, const RectangleStore& rects, const FlapStore& flaps, FlapId f,
+              std::vector<CubeId>& created);
+  void OnLJunction(const LineGrouper& g, const FlapStore& flaps, uint32_t l,
+                   std::vector<CubeId>& created);
+  const CubeStore& cubes() const { return store_; }
+
+  // Fills the vertex layout's derived parts (hidden vertex) and runs the 8.3 tests; returns
+  // false if the geometry fails them. Exposed for tests.
+  static bool Measure(const CubeOptions& options, CubeGeometry& geo, double& parallelity,
+                      double& ratio);
+
+ private:
+  struct Candidate {
+    uint32_t flap;
+    int centre;  // which inner corner is C
+    Vec2 predicted;
+    double radius;
+    Vec2 to_r, to_q;  // predicted edge directions from P towards oR(C), oR'(C)
+    bool closed;
+  };
+  bool TryClose(const LineGrouper& g, const FlapStore& flaps, Candidate& c, uint32_t l,
+                std::vector<CubeId>& created);
+  void FromThreeRectangles(const RectangleStore& rects, const FlapStore& flaps,
+                           const std::array<uint32_t, 3>& flap_ids,
+                           const std::array<RectangleId, 3>& r, std::vector<CubeId>& created);
+  CubeOptions options_;
+  CubeStore store_;
+  std::vector<Candidate> candidates_;
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> flap_of_pair_;  // sorted rectangle ids
+  std::unordered_set<uint64_t> seen_;
+};
+
+}  // namespace gestalt

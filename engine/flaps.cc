@@ -1,0 +1,122 @@
+#include "engine/flaps.h"
+
+#include <algorithm>
+
+namespace gestalt {
+
+FlapId FlapStore::Append(RectangleId a, RectangleId b, const FlapGeometry& geo, double mean_gap,
+                         double sig, const RectangleStore& rects) {
+  const FlapId id(Size());
+  rect_.push_back({a, b});
+  geo_.push_back(geo);
+  mean_gap_.push_back(static_cast<float>(mean_gap));
+  sig_.push_back(static_cast<float>(sig));
+  const Vec2 mid = (geo.inner[0] + geo.inner[1]) * 0.5;
+  rect_centre_.push_back({rects.centre(a), rects.centre(b)});
+  rect_radius_.push_back({static_cast<float>(Distance(rects.centre(a), mid)),
+                          static_cast<float>(Distance(rects.centre(b), mid))});
+  masked_by_.push_back(FlapId::kInvalid);
+  MaskNew(id.value);
+  return id;
+}
+
+std::vector<Vec2> FlapStore::Outline(FlapId f) const {
+  const FlapGeometry& g = geo_[f.value];
+  return ConvexHull(
+      {g.inner[0], g.inner[1], g.outer[0][0], g.outer[0][1], g.outer[1][0], g.outer[1][1]});
+}
+
+void FlapStore::MaskNew(uint32_t k) {
+  const auto masks = [&](uint32_t j, uint32_t i) {
+    if (!(sig_[j] > sig_[i])) return false;
+    const auto& cj = rect_centre_[j];
+    const auto& ci = rect_centre_[i];
+    const auto& ri = rect_radius_[i];
+    const bool straight = Distance(cj[0], ci[0]) < ri[0] && Distance(cj[1], ci[1]) < ri[1];
+    const bool crossed = Distance(cj[1], ci[0]) < ri[0] && Distance(cj[0], ci[1]) < ri[1];
+    return straight || crossed;
+  };
+  const auto stronger = [&](uint32_t a, uint32_t b) { return sig_[a] > sig_[b]; };
+  for (uint32_t i = 0; i < k; ++i) {
+    if (masks(k, i) && (masked_by_[i] == FlapId::kInvalid || stronger(k, masked_by_[i]))) {
+      masked_by_[i] = k;
+    }
+    if (masks(i, k) && (masked_by_[k] == FlapId::kInvalid || stronger(i, masked_by_[k]))) {
+      masked_by_[k] = i;
+    }
+  }
+}
+
+void FlapFormer::Prepare(const FlapOptions& options) {
+  options_ = options;
+  store_.Clear();
+}
+
+void FlapFormer::OnRectangle(const ClosureStore& closures, const RectangleStore& rects,
+                             RectangleId r, std::vector<FlapId>& created) {
+  created.clear();
+  const ClosureId cr = rects.closure(r);
+  for (uint32_t o = 0; o < r.value; ++o) {
+    const RectangleId q(o);
+    const ClosureId cq = rects.closure(q);
+    if (cq == cr) continue;
+    // A shared line, every shared line in opposite senses.
+    int shared = 0;
+    bool superposed = false;
+    for (uint32_t a = 0; a < closures.size(cr) && !superposed; ++a) {
+      const ClosureStep& sa = closures.step(cr, a);
+      for (uint32_t b = 0; b < closures.size(cq); ++b) {
+        const ClosureStep& sb = closures.step(cq, b);
+        if (sa.line != sb.line) continue;
+        if (sa.sense == sb.sense) {
+          superposed = true;
+          break;
+        }
+        ++shared;
+      }
+    }
+    if (superposed || shared == 0) continue;
+    // Inner corners: the closest pair, then the closest remaining pair.
+    const auto& pr = rects.corners(r);
+    const auto& pq = rects.corners(q);
+    double d[4][4];
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) d[i][j] = Distance(pr[i], pq[j]);
+    }
+    int i0 = 0, j0 = 0;
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        if (d[i][j] < d[i0][j0]) {
+          i0 = i;
+          j0 = j;
+        }
+      }
+    }
+    int i1 = -1, j1 = -1;
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        if (i == i0 || j == j0) continue;
+        if (i1 < 0 || d[i][j] < d[i1][j1]) {
+          i1 = i;
+          j1 = j;
+        }
+      }
+    }
+    const auto neighbours = [](int a, int b) { return (a + 1) % 4 == b || (b + 1) % 4 == a; };
+    if (!neighbours(i0, i1) || !neighbours(j0, j1)) continue;
+    const double mean_gap = (d[i0][j0] + d[i1][j1]) / 2;
+    FlapGeometry geo;
+    geo.inner = {(pr[i0] + pq[j0]) * 0.5, (pr[i1] + pq[j1]) * 0.5};
+    const double edge = Distance(geo.inner[0], geo.inner[1]);
+    if (std::max(d[i0][j0], d[i1][j1]) > options_.max_gap_fraction * edge) continue;
+    // Outer corner next to inner k: the neighbour of the inner corner that is not inner.
+    const auto other = [](int a, int b) { return (a + 1) % 4 == b ? (a + 3) % 4 : (a + 1) % 4; };
+    geo.outer[0] = {pr[other(i0, i1)], pr[other(i1, i0)]};
+    geo.outer[1] = {pq[other(j0, j1)], pq[other(j1, j0)]};
+    const double sig = std::max(
+        0.0, static_cast<double>(rects.sig(r)) + rects.sig(q) - options_.gap_penalty * mean_gap);
+    created.push_back(store_.Append(r, q, geo, mean_gap, sig, rects));
+  }
+}
+
+}  // namespace gestalt

@@ -1,0 +1,83 @@
+// Flaps: two rectangles that share an edge without lying one inside the other -- two faces of
+// a cuboid (reference vs3-algorithms.md section 7).
+//
+// A new rectangle R is paired with every earlier one R': their closures must share a line,
+// traversed in opposite senses by the two (same sense = superposed). Corners: of the 4 x 4
+// corner distances the closest pair and then the closest remaining pair are the inner corners
+// (merged to their means), the other two of each rectangle are outer; meanGap = the mean of
+// the two inner distances. Decision: the two inner corners must be neighbours in each
+// rectangle (else the rectangles share no edge, only corners). sig = sig R + sig R' -
+// gap_penalty * meanGap, at least 0. Masking (incremental, exact): flap i is masked by the
+// strongest j with sig_j > sig_i whose two rectangle centres lie within i's matching
+// rectangle radii (centre to the shared edge's midpoint), either pairing.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "engine/closures.h"
+#include "engine/geometry.h"
+#include "engine/rectangles.h"
+
+namespace gestalt {
+
+using FlapId = TypedId<struct FlapTag>;
+
+struct FlapOptions {
+  // sig penalty per pixel of mean corner gap (reference: 5).
+  double gap_penalty = 5.0;
+  // Inner corners further apart than this fraction of the shared edge are not one edge's
+  // ends (faces of one cuboid meet; a third of the edge allows for fitted-corner error).
+  double max_gap_fraction = 0.34;
+};
+
+// Corner layout of a flap: inner[0], inner[1] are the merged ends of the shared edge;
+// outer[r][k] is rectangle r's outer corner next to inner[k].
+struct FlapGeometry {
+  std::array<Vec2, 2> inner;
+  std::array<std::array<Vec2, 2>, 2> outer;
+};
+
+class FlapStore {
+ public:
+  void Clear() { *this = FlapStore(); }
+  FlapId Append(RectangleId a, RectangleId b, const FlapGeometry& geo, double mean_gap, double sig,
+                const RectangleStore& rects);
+  uint32_t Size() const { return static_cast<uint32_t>(rect_.size()); }
+  RectangleId rectangle(FlapId f, int k) const { return rect_[f.value][k]; }
+  const FlapGeometry& geometry(FlapId f) const { return geo_[f.value]; }
+  float mean_gap(FlapId f) const { return mean_gap_[f.value]; }
+  float sig(FlapId f) const { return sig_[f.value]; }
+  FlapId masked_by(FlapId f) const { return FlapId(masked_by_[f.value]); }
+  bool masked(FlapId f) const { return masked_by_[f.value] != FlapId::kInvalid; }
+  // The flap's outline: convex hull of its 6 corners.
+  std::vector<Vec2> Outline(FlapId f) const;
+  std::vector<std::size_t> ColumnSizes() const {
+    return {rect_.size(),        geo_.size(),         mean_gap_.size(), sig_.size(),
+            rect_centre_.size(), rect_radius_.size(), masked_by_.size()};
+  }
+
+ private:
+  void MaskNew(uint32_t k);
+  std::vector<std::array<RectangleId, 2>> rect_;
+  std::vector<FlapGeometry> geo_;
+  std::vector<float> mean_gap_, sig_;
+  std::vector<std::array<Vec2, 2>> rect_centre_;
+  std::vector<std::array<float, 2>> rect_radius_;
+  std::vector<uint32_t> masked_by_;
+};
+
+class FlapFormer {
+ public:
+  void Prepare(const FlapOptions& options);
+  void OnRectangle(const ClosureStore& closures, const RectangleStore& rects, RectangleId r,
+                   std::vector<FlapId>& created);
+  const FlapStore& flaps() const { return store_; }
+
+ private:
+  FlapOptions options_;
+  FlapStore store_;
+};
+
+}  // namespace gestalt

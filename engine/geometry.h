@@ -1,0 +1,65 @@
+// Small 2-D geometry for the Gestalt principles above the junctions: points, cross products,
+// segment intersection, convex hulls. Image coordinates (x right, y down), doubles.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace gestalt {
+
+struct Vec2 {
+  double x = 0, y = 0;
+  Vec2 operator+(Vec2 o) const { return {x + o.x, y + o.y}; }
+  Vec2 operator-(Vec2 o) const { return {x - o.x, y - o.y}; }
+  Vec2 operator*(double s) const { return {x * s, y * s}; }
+};
+
+inline double Dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
+inline double Cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+inline double Norm(Vec2 a) { return std::hypot(a.x, a.y); }
+inline double Distance(Vec2 a, Vec2 b) { return Norm(a - b); }
+inline Vec2 Normalized(Vec2 a) {
+  const double n = Norm(a);
+  return n > 1e-12 ? a * (1.0 / n) : Vec2{0, 0};
+}
+// Undirected angle between the directions of a and b, in [0, pi/2].
+inline double UndirectedAngle(Vec2 a, Vec2 b) {
+  const double c = std::abs(Dot(Normalized(a), Normalized(b)));
+  return std::acos(std::min(1.0, c));
+}
+
+// Do the closed segments [a, b] and [c, d] properly cross (touching at an end point or
+// overlapping collinearly does not count: neighbouring polygon edges share end points)?
+inline bool SegmentsCross(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  const double d1 = Cross(b - a, c - a), d2 = Cross(b - a, d - a);
+  const double d3 = Cross(d - c, a - c), d4 = Cross(d - c, b - c);
+  return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+// Convex hull (Andrew's monotone chain), vertices with positive shoelace area in image
+// coordinates (clockwise on screen), no repeated first vertex.
+inline std::vector<Vec2> ConvexHull(std::vector<Vec2> p) {
+  std::sort(p.begin(), p.end(), [](Vec2 a, Vec2 b) { return a.x != b.x ? a.x < b.x : a.y < b.y; });
+  if (p.size() < 3) return p;
+  std::vector<Vec2> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && Cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && Cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;  // counter-clockwise in (x, y) maths axes = positive shoelace area
+}
+
+inline double PolygonArea(const std::vector<Vec2>& p) {
+  double a = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) a += Cross(p[i], p[(i + 1) % p.size()]);
+  return a / 2;
+}
+
+}  // namespace gestalt

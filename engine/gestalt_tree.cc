@@ -1,0 +1,46 @@
+#include "engine/gestalt_tree.h"
+
+namespace gestalt {
+
+void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
+                          const LowLevelSummary& low_level, const GestaltOptions& options) {
+  grouper_.Prepare(lines, segments, low_level, options.lines);
+  closures_.Prepare(options.closures);
+  rectangles_.Prepare(low_level.width, low_level.height, options.rectangles);
+  flaps_.Prepare(options.flaps);
+  cubes_.Prepare(options.cubes);
+}
+
+const LineGroupingSummary& GestaltTree::Run(const Budget& budget,
+                                            const JunctionObserver& observer) {
+  const JunctionObserver chain = [&](const JunctionEvent& e) {
+    Propagate(e);
+    if (observer) observer(e);
+  };
+  const LineGroupingSummary& s = grouper_.Run(budget, chain);
+  // Line-ownership masking of the closures found so far (reference 5).
+  closures_.mutable_closures().Mask(grouper_.lines().Size());
+  return s;
+}
+
+void GestaltTree::Propagate(const JunctionEvent& e) {
+  if (e.type == JunctionType::kT) return;
+  if (e.type == JunctionType::kL) cubes_.OnLJunction(grouper_, flaps(), e.id, new_cubes_);
+  closures_.OnJunction(grouper_, e.type, e.id, new_closures_);
+  for (const ClosureId c : new_closures_) {
+    rectangles_.OnClosure(grouper_, closures(), c, new_rectangles_);
+    for (const RectangleId r : new_rectangles_) {
+      flaps_.OnRectangle(closures(), rectangles(), r, new_flaps_);
+      for (const FlapId f : new_flaps_) {
+        cubes_.OnFlap(grouper_, rectangles(), flaps(), f, new_cubes_);
+      }
+    }
+  }
+}
+
+GestaltCounts GestaltTree::counts() const {
+  return {closures().Size(), rectangles().Size(), flaps().Size(), cubes().Size(),
+          closures_.searches()};
+}
+
+}  // namespace gestalt

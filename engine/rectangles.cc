@@ -1,0 +1,225 @@
+#include "engine/rectangles.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gestalt {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// Direction of an L-junction's arm pointing away from the corner.
+Vec2 ArmDirection(const LineStore& lines, uint32_t line, int end) {
+  const LineId id(line);
+  const Vec2 p1{lines.x1(id), lines.y1(id)}, p2{lines.x2(id), lines.y2(id)};
+  return Normalized(end == 0 ? p2 - p1 : p1 - p2);
+}
+}  // namespace
+
+double RectangleParallelity(const std::array<Vec2, 4>& c, double scale_deg) {
+  double phi[4];
+  for (int k = 0; k < 4; ++k) {
+    const Vec2 e = c[(k + 1) % 4] - c[k];
+    phi[k] = std::atan2(e.y, e.x);
+    if (phi[k] < 0) phi[k] += 2 * kPi;
+  }
+  const double deg = 180.0 / kPi;
+  const double d0 = std::abs(std::abs(phi[0] - phi[2]) - kPi) * deg;
+  const double d1 = std::abs(std::abs(phi[1] - phi[3]) - kPi) * deg;
+  return 10.0 * std::exp(-std::min(d0, d1) / scale_deg) * 10.0 *
+         std::exp(-std::max(d0, d1) / scale_deg);
+}
+
+RectangleId RectangleStore::Append(ClosureId closure, const std::array<Vec2, 4>& corners,
+                                   const std::array<uint32_t, 4>& ljct, double parallelity,
+                                   double support) {
+  const RectangleId id(Size());
+  closure_.push_back(closure);
+  corners_.push_back(corners);
+  ljct_.push_back(ljct);
+  parallelity_.push_back(static_cast<float>(parallelity));
+  support_.push_back(static_cast<float>(support));
+  sig_.push_back(static_cast<float>(support * parallelity));
+  Vec2 c{0, 0};
+  for (const Vec2& p : corners) c = c + p * 0.25;
+  centre_.push_back(c);
+  double r = 1e300;
+  for (int k = 0; k < 4; ++k) {
+    r = std::min(r, Distance(c, (corners[k] + corners[(k + 1) % 4]) * 0.5));
+  }
+  inner_radius_.push_back(static_cast<float>(r));
+  masked_by_.push_back(RectangleId::kInvalid);
+  MaskNew(id.value);
+  return id;
+}
+
+void RectangleStore::MaskNew(uint32_t k) {
+  const auto stronger = [&](uint32_t a, uint32_t b) {  // does a outrank b?
+    return sig_[a] > sig_[b];
+  };
+  const auto masks = [&](uint32_t j, uint32_t i) {  // j masks i?
+    return stronger(j, i) && Distance(centre_[j], centre_[i]) < inner_radius_[i];
+  };
+  for (uint32_t i = 0; i < k; ++i) {
+    if (masks(k, i) && (masked_by_[i] == RectangleId::kInvalid || stronger(k, masked_by_[i]))) {
+      masked_by_[i] = k;
+    }
+    if (masks(i, k) && (masked_by_[k] == RectangleId::kInvalid || stronger(i, masked_by_[k]))) {
+      masked_by_[k] = i;
+    }
+  }
+}
+
+void RectangleFormer::Prepare(int width, int height, const RectangleOptions& options) {
+  options_ = options;
+  store_.Clear();
+  seen_.clear();
+  if (width != width_ || height != height_) {
+    width_ = width;
+    height_ = height;
+    mark_.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0u);
+    stamp_ = 0;
+  }
+}
+
+void RectangleFormer::OnClosure(const LineGrouper& g, const ClosureStore& closures, ClosureId c,
+                                std::vector<RectangleId>& created) {
+  created.clear();
+  const int n_l = closures.l_junctions(c);
+  if (n_l < 4) return;
+  const LJunctionStore& lj = g.l_junctions();
+  struct Corner {
+    Vec2 p;
+    uint32_t id;
+    double angle;
+  };
+  std::vector<Corner> corners;
+  corners.reserve(static_cast<std::size_t>(n_l));
+  for (uint32_t k = 0; k < closures.size(c); ++k) {
+    const ClosureStep& st = closures.step(c, k);
+    if (st.junction_type != JunctionType::kL) continue;
+    const LJunctionId j(st.junction);
+    const Vec2 dl = ArmDirection(g.lines(), lj.line(j, 0).value, lj.end(j, 0));
+    const Vec2 dr = ArmDirection(g.lines(), lj.line(j, 1).value, lj.end(j, 1));
+    corners.push_back(
+        {{lj.x(j), lj.y(j)}, st.junction, std::acos(std::clamp(Dot(dl, dr), -1.0, 1.0))});
+  }
+  // The polygon of all L corners must be convex (closures turn one way; this also checks
+  // the corner points, which lie off the lines).
+  const std::size_t n = corners.size();
+  int sign = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double z = Cross(corners[(k + 1) % n].p - corners[k].p,
+                           corners[(k + 2) % n].p - corners[(k + 1) % n].p);
+    const int s = z > 0 ? 1 : (z < 0 ? -1 : 0);
+    if (s == 0) continue;
+    if (sign != 0 && s != sign) return;
+    sign = s;
+  }
+  if (n > 4) {
+    // The 4 sharpest corners, kept in closure order.
+    std::vector<std::size_t> order(n);
+    for (std::size_t k = 0; k < n; ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return corners[a].angle != corners[b].angle ? corners[a].angle < corners[b].angle : a < b;
+    });
+    order.resize(4);
+    double sum = 0;
+    for (std::size_t k : order) sum += corners[k].angle;
+    if (std::abs(2 * kPi - sum) > options_.max_angle_sum_error) return;
+    std::sort(order.begin(), order.end());
+    std::vector<Corner> four;
+    for (std::size_t k : order) four.push_back(corners[k]);
+    corners.swap(four);
+  }
+  std::array<Vec2, 4> quad;
+  std::array<uint32_t, 4> ids;
+  for (int k = 0; k < 4; ++k) {
+    quad[k] = corners[k].p;
+    ids[k] = corners[k].id;
+  }
+  if (PolygonArea({quad.begin(), quad.end()}) < 0) {
+    std::reverse(quad.begin(), quad.end());
+    std::reverse(ids.begin(), ids.end());
+  }
+  for (int k = 0; k < 4; ++k) {
+    if (Distance(quad[k], quad[(k + 1) % 4]) < options_.min_side_px) return;
+  }
+  const double parallelity = RectangleParallelity(quad, options_.parallelity_scale_deg);
+  if (parallelity <= options_.min_parallelity) return;
+  std::array<uint32_t, 4> key = ids;
+  std::sort(key.begin(), key.end());
+  const uint64_t h = (static_cast<uint64_t>(key[0]) * 0x9E3779B97F4A7C15ull) ^
+                     (static_cast<uint64_t>(key[1]) * 0xBF58476D1CE4E5B9ull) ^
+                     (static_cast<uint64_t>(key[2]) * 0x94D049BB133111EBull) ^
+                     (static_cast<uint64_t>(key[3]) * 0xD6E8FEB86659FD93ull);
+  if (!seen_.insert(h).second) return;
+  const double support = Support(g, closures, c, quad);
+  created.push_back(store_.Append(c, quad, ids, parallelity, support));
+}
+
+double RectangleFormer::Support(const LineGrouper& g, const ClosureStore& closures, ClosureId c,
+                                const std::array<Vec2, 4>& corners) {
+  if (mark_.empty()) return 0;
+  if (stamp_ > 0xFFFFFFF0u) {
+    std::fill(mark_.begin(), mark_.end(), 0u);
+    stamp_ = 0;
+  }
+  const uint32_t outline = ++stamp_;  // pixel on the outline
+  const uint32_t covered = ++stamp_;  // outline pixel already covered by an edgel
+  const auto at = [&](int x, int y) -> uint32_t* {
+    if (x < 0 || y < 0 || x >= width_ || y >= height_) return nullptr;
+    return &mark_[static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) +
+                  static_cast<std::size_t>(x)];
+  };
+  int mass = 0;
+  for (int k = 0; k < 4; ++k) {
+    // Bresenham from corner k to corner k + 1.
+    int x0 = static_cast<int>(std::lround(corners[k].x)),
+        y0 = static_cast<int>(std::lround(corners[k].y));
+    const int x1 = static_cast<int>(std::lround(corners[(k + 1) % 4].x)),
+              y1 = static_cast<int>(std::lround(corners[(k + 1) % 4].y));
+    const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
+    const int sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
+    int err = dx + dy;
+    for (;;) {
+      if (uint32_t* m = at(x0, y0); m != nullptr && *m != outline) {
+        *m = outline;
+        ++mass;
+      }
+      if (x0 == x1 && y0 == y1) break;
+      const int e2 = 2 * err;
+      if (e2 >= dy) {
+        err += dy;
+        x0 += sx;
+      }
+      if (e2 <= dx) {
+        err += dx;
+        y0 += sy;
+      }
+    }
+  }
+  if (mass == 0) return 0;
+  const auto xs = g.segments().x();
+  const auto ys = g.segments().y();
+  int hits = 0;
+  static constexpr int kNx[5] = {0, 1, -1, 0, 0}, kNy[5] = {0, 0, 0, 1, -1};
+  for (uint32_t k = 0; k < closures.size(c); ++k) {
+    const LineId line(closures.step(c, k).line);
+    if (line.value >= g.lines().Size()) continue;
+    for (uint32_t e = g.lines().first_edgel(line); e <= g.lines().last_edgel(line); ++e) {
+      const int x = static_cast<int>(std::lround(xs[e])), y = static_cast<int>(std::lround(ys[e]));
+      for (int q = 0; q < 5; ++q) {
+        uint32_t* m = at(x + kNx[q], y + kNy[q]);
+        if (m != nullptr && *m == outline) {
+          *m = covered;
+          ++hits;
+          break;
+        }
+      }
+    }
+  }
+  return 10.0 * hits / mass;
+}
+
+}  // namespace gestalt
