@@ -66,6 +66,13 @@ gestalt_add_test(tools detect_command_test
 target_compile_definitions(tools_detect_command_test PRIVATE
   GESTALT_BINARY="$<TARGET_FILE:gestalt>")
 add_dependencies(tools_detect_command_test gestalt)
+gestalt_add_test(tools plot_curve_test
+  SOURCES tools/plot_curve_test.cc
+  DEPS gestalt_test_support nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
+target_compile_definitions(tools_plot_curve_test PRIVATE
+  GESTALT_PLOT_CURVE_BINARY="$<TARGET_FILE:gestalt_plot_curve>"
+  GESTALT_BINARY="$<TARGET_FILE:gestalt>")
+add_dependencies(tools_plot_curve_test gestalt_plot_curve gestalt)
 
 # Format check over every C++ file of ours; skipped (exit 77) when clang-format is absent.
 find_program(GESTALT_CLANG_FORMAT NAMES clang-format clang-format-19 clang-format-18

@@ -6,3 +6,9 @@ add_executable(gestalt gestalt_main.cc)
 target_link_libraries(gestalt PRIVATE gestalt::tools_lib CLI11::CLI11)
 target_compile_definitions(gestalt PRIVATE GESTALT_VERSION="${PROJECT_VERSION}")
 gestalt_set_warnings(gestalt)
+
+# Draws the anytime curve from evaluate.py --json output (used by tools/anytime_sweep.sh).
+add_executable(gestalt_plot_curve plot_curve.cc)
+target_link_libraries(gestalt_plot_curve PRIVATE nlohmann_json::nlohmann_json opencv_imgproc
+                                                 opencv_imgcodecs CLI11::CLI11)
+gestalt_set_warnings(gestalt_plot_curve)
