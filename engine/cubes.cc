@@ -145,9 +145,19 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
     triple = true;
     FromThreeRectangles(rects, flaps, {f.value, o, it->second}, {shared, open_f, open_f1}, created);
   }
+  const FlapGeometry& geo = flaps.geometry(f);
+  if (options_.two_faces) {
+    CubeGeometry two;
+    const Vec2 mid = (geo.inner[0] + geo.inner[1]) * 0.5;
+    two.v = {mid,         geo.inner[0], geo.inner[1], geo.outer[0][0], geo.outer[0][1],
+             geo.outer[1][0], geo.outer[1][1], mid};
+    if (!Duplicate(two)) {
+      created.push_back(store_.Append(CubeKind::kTwoFaces, two, {f.value, kNone, kNone}, kNone, 0,
+                                      1, options_.two_face_weight * flaps.sig(f), true));
+    }
+  }
   // Way 2 (reference 8.2: only when no 3-flap cube exists): candidates for a closing corner.
   if (triple) return;
-  const FlapGeometry& geo = flaps.geometry(f);
   for (int k = 0; k < 2; ++k) {
     const Vec2 c = geo.inner[k], r = geo.outer[0][k], q = geo.outer[1][k];
     const Vec2 p = r + q - c;
@@ -198,9 +208,29 @@ bool CubeFormer::TryClose(const LineGrouper& g, const FlapStore& flaps, Candidat
   const bool valid = Measure(options_, geo, parallelity, ratio);
   const double sig =
       3.0 * flaps.sig(FlapId(c.flap)) / (2.0 * std::max(parallelity, options_.min_parallelity));
+  if (Duplicate(geo)) return true;
   created.push_back(store_.Append(CubeKind::kClosedFlap, geo, {c.flap, kNone, kNone}, l,
                                   parallelity, ratio, sig, valid));
   return true;
+}
+
+bool CubeFormer::Duplicate(const CubeGeometry& geo) const {
+  Vec2 c{0, 0};
+  for (int k = 1; k <= 6; ++k) c = c + geo.v[k] * (1.0 / 6);
+  double r = 0;
+  for (int k = 1; k <= 6; ++k) r = std::max(r, Distance(c, geo.v[k]));
+  const double tol = std::max(options_.duplicate_min_px, options_.duplicate_fraction * r);
+  for (uint32_t i = 0; i < store_.Size(); ++i) {
+    const auto& v = store_.geometry(CubeId(i)).v;
+    bool same = true;
+    for (int k = 1; k <= 6 && same; ++k) {
+      bool near = false;
+      for (int q = 1; q <= 6 && !near; ++q) near = Distance(v[q], geo.v[k]) <= tol;
+      same = near;
+    }
+    if (same) return true;
+  }
+  return false;
 }
 
 void CubeFormer::FromThreeRectangles(const RectangleStore& rects, const FlapStore& flaps,
@@ -291,6 +321,7 @@ void CubeFormer::FromThreeRectangles(const RectangleStore& rects, const FlapStor
   double flap_sig = 0;
   for (uint32_t f : flap_ids) flap_sig += flaps.sig(FlapId(f));
   const double sig = flap_sig / (2.0 * std::max(parallelity, options_.min_parallelity));
+  if (Duplicate(geo)) return;
   created.push_back(
       store_.Append(CubeKind::kThreeFlaps, geo, flap_ids, kNone, parallelity, ratio, sig, valid));
 }

@@ -20,6 +20,11 @@
 // between directions outside [1 / max_ratio, max_ratio] masked. sig = sum of flap sigs /
 // (2 parallelity) (way 2: 3 sig(flap) / (2 parallelity)). Masking (incremental, exact): cube i
 // is masked by the strongest valid j with sig_j > sig_i whose centre lies within i's radius.
+//  3. Decision (beyond the reference): every flap is also a cuboid seen with two faces
+//     (kTwoFaces; its silhouette is the flap's outline), with sig = two_face_weight * sig(flap)
+//     -- below the cubes of ways 1 and 2 (which divide 3 flap sigs by 2 parallelity, a few
+//     tenths of a radian), so a three-face cube of the same object masks it. Seen from an
+//     edge-on or low viewpoint a cuboid shows two faces; the reference finds no cube there.
 #pragma once
 
 #include <array>
@@ -56,11 +61,21 @@ struct CubeOptions {
   double close_fraction = 0.25;
   double close_min_px = 3.0;
   double close_angle = 0.3490658503988659;  // 20 deg, the rectangles' parallelity scale
+  // A cube whose 6 outline vertices each lie within max(duplicate_min_px, duplicate_fraction
+  // * radius) of a vertex of an earlier cube is that cube again and is not created (as for
+  // rectangles: the first stands).
+  double duplicate_fraction = 0.1;
+  double duplicate_min_px = 3.0;
+  // Way 3: a two-face cuboid weighs sig(flap) times this (see above; 1 keeps it below the
+  // three-face cubes of the same flap, whose sig is 3 sig(flap) / (2 parallelity)).
+  double two_face_weight = 1.0;
+  bool two_faces = true;  // create way-3 hypotheses at all
 };
 
-enum class CubeKind : uint8_t { kThreeFlaps = 0, kClosedFlap = 1 };
+enum class CubeKind : uint8_t { kThreeFlaps = 0, kClosedFlap = 1, kTwoFaces = 2 };
 
-// Vertex layout: v[0] = C (three faces), v[1..3] = V1..V3 (two faces), v[4] = F12, v[5] = F23,
+// Vertex layout (kTwoFaces: v[0] = v[7] = the shared edge's midpoint, v[1], v[2] = its ends,
+// v[3..6] = the outer corners): v[0] = C (three faces), v[1..3] = V1..V3 (two faces), v[4] = F12, v[5] = F23,
 // v[6] = F31 (one face), v[7] = the hidden vertex (estimated).
 struct CubeGeometry {
   std::array<Vec2, 8> v;
@@ -133,6 +148,7 @@ class CubeFormer {
   void FromThreeRectangles(const RectangleStore& rects, const FlapStore& flaps,
                            const std::array<uint32_t, 3>& flap_ids,
                            const std::array<RectangleId, 3>& r, std::vector<CubeId>& created);
+  bool Duplicate(const CubeGeometry& geo) const;
   CubeOptions options_;
   CubeStore store_;
   std::vector<Candidate> candidates_;

@@ -17,7 +17,8 @@ struct Vec2 {
 
 inline double Dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 inline double Cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline double Norm(Vec2 a) { return std::hypot(a.x, a.y); }
+// sqrt, not std::hypot: hypot's overflow care costs 10x and coordinates are small.
+inline double Norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 inline double Distance(Vec2 a, Vec2 b) { return Norm(a - b); }
 inline Vec2 Normalized(Vec2 a) {
   const double n = Norm(a);

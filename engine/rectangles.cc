@@ -154,8 +154,29 @@ void RectangleFormer::OnClosure(const LineGrouper& g, const ClosureStore& closur
                      (static_cast<uint64_t>(key[2]) * 0x94D049BB133111EBull) ^
                      (static_cast<uint64_t>(key[3]) * 0xD6E8FEB86659FD93ull);
   if (!seen_.insert(h).second) return;
+  if (Duplicate(quad)) return;
   const double support = Support(g, closures, c, quad);
+  if (support < options_.min_support) return;
   created.push_back(store_.Append(c, quad, ids, parallelity, support));
+}
+
+bool RectangleFormer::Duplicate(const std::array<Vec2, 4>& quad) const {
+  double side = 1e300;
+  for (int k = 0; k < 4; ++k) side = std::min(side, Distance(quad[k], quad[(k + 1) % 4]));
+  const double tol = std::max(options_.duplicate_min_px, options_.duplicate_fraction * side);
+  Vec2 c{0, 0};
+  for (const Vec2& p : quad) c = c + p * 0.25;
+  for (uint32_t i = 0; i < store_.Size(); ++i) {
+    // Cheap reject on the centres first (equal corners within tol => centres within tol).
+    if (Distance(store_.centre_[i], c) > tol) continue;
+    const auto& q = store_.corners_[i];
+    for (int rot = 0; rot < 4; ++rot) {
+      bool same = true;
+      for (int k = 0; k < 4 && same; ++k) same = Distance(q[(k + rot) % 4], quad[k]) <= tol;
+      if (same) return true;
+    }
+  }
+  return false;
 }
 
 double RectangleFormer::Support(const LineGrouper& g, const ClosureStore& closures, ClosureId c,

@@ -37,6 +37,18 @@ struct RectangleOptions {
   // Smallest side (px): below it the support count has too few pixels to mean anything
   // (4 px is a 2 x 2 px face at 640 x 480).
   double min_side_px = 4.0;
+  // Decision (the reference ranks but never rejects by support): a face whose outline is less
+  // than 60 % covered by its own lines' edgels (support 6 of 10) is not one. Spanning
+  // "rectangles" closed across objects by long tangent search lines, and curved caps, fall
+  // below it. The value comes from a sweep on the playground development set (0, 4, 5, 6, 7;
+  // docs/RESULTS.md), not from the test sets.
+  double min_support = 6.0;
+  // A rectangle whose 4 corners all lie within max(duplicate_min_px, duplicate_fraction *
+  // shortest side) of an earlier one's is that face again (found through other pieces or
+  // junctions of the same edges) and is not created: the first, found from the most often
+  // grown lines, stands. 2 px is the corner error of fitted lines at 1 px deviation.
+  double duplicate_fraction = 0.1;
+  double duplicate_min_px = 2.0;
 };
 
 class RectangleStore {
@@ -64,6 +76,7 @@ class RectangleStore {
 
  private:
   void MaskNew(uint32_t k);
+  friend class RectangleFormer;
   std::vector<ClosureId> closure_;
   std::vector<std::array<Vec2, 4>> corners_;  // in closure order, positive shoelace area
   std::vector<std::array<uint32_t, 4>> ljct_;
@@ -84,6 +97,7 @@ class RectangleFormer {
  private:
   double Support(const LineGrouper& g, const ClosureStore& closures, ClosureId c,
                  const std::array<Vec2, 4>& corners);
+  bool Duplicate(const std::array<Vec2, 4>& quad) const;
   RectangleOptions options_;
   RectangleStore store_;
   int width_ = 0, height_ = 0;

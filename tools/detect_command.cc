@@ -141,8 +141,8 @@ int RunDetect(const DetectOptions& options) {
       if (!s.ok()) return fail(job.path, s.message());
     }
     if (options.overlay_dir) {
-      const Status s = WriteOverlay(*options.overlay_dir / (stem + ".png"), frame.image, lines,
-                                    &grouper, options.overlay_layers);
+      const Status s = WriteOverlayPanels(*options.overlay_dir / (stem + ".png"), frame.image,
+                                          frame.gestalts, options.overlay_layers);
       if (!s.ok()) return fail(job.path, s.message());
     }
     if (!options.quiet) {

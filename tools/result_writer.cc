@@ -142,6 +142,18 @@ nlohmann::json CubePartsJson(const CubeStore& cubes, CubeId id) {
 }
 }  // namespace
 
+static const char* CubeKindName(CubeKind k) {
+  switch (k) {
+    case CubeKind::kThreeFlaps:
+      return "three_flaps";
+    case CubeKind::kClosedFlap:
+      return "closed_flap";
+    case CubeKind::kTwoFaces:
+      return "two_faces";
+  }
+  return "?";
+}
+
 nlohmann::json ShapesJson(const GestaltTree& tree) {
   nlohmann::json out = nlohmann::json::array();
   const CubeStore& cubes = tree.cubes();
@@ -162,6 +174,7 @@ nlohmann::json ShapesJson(const GestaltTree& tree) {
                    {"outline", PointsJson(cubes.Outline(id))},
                    {"vertices", PointsJson({v.begin(), v.begin() + 7})},
                    {"hidden_vertex", PointJson(v[7])},
+                   {"kind", CubeKindName(cubes.kind(id))},
                    {"cube_id", i},
                    {"parts", CubePartsJson(cubes, id)}});
   }
@@ -219,7 +232,7 @@ void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
   for (uint32_t i = 0; i < cubes.Size(); ++i) {
     const CubeId id(i);
     const auto& v = cubes.geometry(id).v;
-    cs.push_back({{"kind", cubes.kind(id) == CubeKind::kThreeFlaps ? "three_flaps" : "closed_flap"},
+    cs.push_back({{"kind", CubeKindName(cubes.kind(id))},
                   {"vertices", PointsJson({v.begin(), v.begin() + 7})},
                   {"hidden_vertex", PointJson(v[7])},
                   {"parts", CubePartsJson(cubes, id)},
@@ -244,10 +257,135 @@ Status WriteJson(const std::filesystem::path& path, const nlohmann::json& doc) {
   return Status::Ok();
 }
 
+namespace {
+// Sub-pixel drawing: cv::line takes fixed-point coordinates with `shift` fractional bits.
+constexpr int kShift = 4;
+cv::Point Fixed(double x, double y) {
+  constexpr double kScale = 1 << kShift;
+  return cv::Point(static_cast<int>(std::lround(x * kScale)),
+                   static_cast<int>(std::lround(y * kScale)));
+}
+cv::Point Fixed(Vec2 p) { return Fixed(p.x, p.y); }
+
+void DrawPolygon(cv::Mat& bgr, const std::vector<Vec2>& poly, cv::Scalar colour, int thickness) {
+  std::vector<cv::Point> pts;
+  for (const Vec2& p : poly) pts.push_back(Fixed(p));
+  cv::polylines(bgr, pts, true, colour, thickness, cv::LINE_AA, kShift);
+}
+
+void Label(cv::Mat& bgr, const std::string& text) {
+  cv::putText(bgr, text, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 3,
+              cv::LINE_AA);
+  cv::putText(bgr, text, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+}
+
+// Colours cycled over hypotheses so that neighbours can be told apart.
+cv::Scalar Palette(uint32_t i) {
+  static const cv::Scalar kColours[] = {{60, 220, 255}, {255, 160, 60}, {120, 255, 120},
+                                        {255, 90, 200}, {80, 160, 255}, {240, 240, 90}};
+  return kColours[i % 6];
+}
+
+template <typename Store, typename Id>
+std::vector<uint32_t> UnmaskedBySig(const Store& store, std::size_t max) {
+  std::vector<uint32_t> order;
+  for (uint32_t i = 0; i < store.Size(); ++i) {
+    if (!store.masked_by(Id(i)).valid()) order.push_back(i);
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](uint32_t a, uint32_t b) { return store.sig(Id(a)) > store.sig(Id(b)); });
+  if (order.size() > max) order.resize(max);
+  return order;
+}
+}  // namespace
+
 Status WriteOverlay(const std::filesystem::path& path, const cv::Mat& image,
                     const std::vector<Segment2>& lines, const LineGrouper* grouper,
                     const OverlayLayers& layers) {
   cv::Mat bgr;
+  if (Status s = DrawBase(image, lines, grouper, layers, bgr); !s.ok()) return s;
+  try {
+    if (!cv::imwrite(path.string(), bgr)) return NotFound("cannot write " + path.string());
+  } catch (const cv::Exception& e) {
+    return NotFound("cannot write " + path.string() + ": " + e.what());
+  }
+  return Status::Ok();
+}
+
+Status WriteOverlayPanels(const std::filesystem::path& path, const cv::Mat& image,
+                          const GestaltTree& tree, const OverlayLayers& layers) {
+  const LineGrouper& g = tree.grouper();
+  const std::vector<Segment2> lines = SegmentsOf(g.lines());
+  cv::Mat first, plain;
+  if (Status s = DrawBase(image, lines, &g, layers, first); !s.ok()) return s;
+  if (Status s = DrawBase(image, lines, nullptr, OverlayLayers{false, false, false}, plain);
+      !s.ok()) {
+    return s;
+  }
+  Label(first, "lines, junctions, search lines");
+  // Closures: the 60 strongest unmasked (a busy scene has hundreds).
+  constexpr std::size_t kMaxClosures = 60;
+  cv::Mat closures = plain.clone();
+  const ClosureStore& cl = tree.closures();
+  const auto closure_order = UnmaskedBySig<ClosureStore, ClosureId>(cl, kMaxClosures);
+  for (uint32_t i : closure_order) {
+    std::vector<Vec2> poly;
+    for (uint32_t k = 0; k < cl.size(ClosureId(i)); ++k) {
+      poly.push_back({cl.step(ClosureId(i), k).x, cl.step(ClosureId(i), k).y});
+    }
+    DrawPolygon(closures, poly, Palette(i), 1);
+  }
+  Label(closures, "closures (" + std::to_string(cl.Size()) + ", strongest unmasked)");
+  cv::Mat rects = plain.clone();
+  const RectangleStore& rs = tree.rectangles();
+  for (uint32_t i : UnmaskedBySig<RectangleStore, RectangleId>(rs, 200)) {
+    const auto& c = rs.corners(RectangleId(i));
+    DrawPolygon(rects, {c.begin(), c.end()}, Palette(i), 1);
+  }
+  const FlapStore& fs = tree.flaps();
+  for (uint32_t i : UnmaskedBySig<FlapStore, FlapId>(fs, 200)) {
+    const FlapGeometry& f = fs.geometry(FlapId(i));
+    cv::line(rects, Fixed(f.inner[0]), Fixed(f.inner[1]), cv::Scalar(0, 0, 255), 2, cv::LINE_AA,
+             kShift);
+  }
+  Label(rects, "rectangles (" + std::to_string(rs.Size()) + "), flaps' shared edges (red)");
+  cv::Mat shapes = plain.clone();
+  const CubeStore& cubes = tree.cubes();
+  int shown = 0;
+  for (uint32_t i = 0; i < cubes.Size(); ++i) {
+    const CubeId id(i);
+    if (cubes.masked(id)) continue;
+    ++shown;
+    const auto& v = cubes.geometry(id).v;
+    const cv::Scalar colour = cubes.kind(id) == CubeKind::kTwoFaces ? cv::Scalar(255, 200, 0)
+                                                                    : cv::Scalar(0, 255, 255);
+    DrawPolygon(shapes, cubes.Outline(id), colour, 2);
+    if (cubes.kind(id) != CubeKind::kTwoFaces) {
+      // Visible inner edges from the common vertex, and the hidden vertex.
+      for (int k = 1; k <= 3; ++k) {
+        cv::line(shapes, Fixed(v[0]), Fixed(v[k]), colour, 1, cv::LINE_AA, kShift);
+      }
+      cv::circle(shapes, Fixed(v[7]), 3 << kShift, cv::Scalar(0, 0, 255), 1, cv::LINE_AA, kShift);
+    } else {
+      cv::line(shapes, Fixed(v[1]), Fixed(v[2]), colour, 1, cv::LINE_AA, kShift);
+    }
+  }
+  Label(shapes, "cubes (" + std::to_string(shown) + "; yellow: 3 faces, blue: 2 faces)");
+  cv::Mat top, bottom, all;
+  cv::hconcat(first, closures, top);
+  cv::hconcat(rects, shapes, bottom);
+  cv::vconcat(top, bottom, all);
+  try {
+    if (!cv::imwrite(path.string(), all)) return NotFound("cannot write " + path.string());
+  } catch (const cv::Exception& e) {
+    return NotFound("cannot write " + path.string() + ": " + e.what());
+  }
+  return Status::Ok();
+}
+
+Status DrawBase(const cv::Mat& image, const std::vector<Segment2>& lines,
+                const LineGrouper* grouper, const OverlayLayers& layers, cv::Mat& bgr) {
   cv::Mat eight = image;
   if (image.depth() == CV_16U) image.convertTo(eight, CV_8U, 1.0 / 257.0);
   switch (eight.channels()) {
@@ -265,13 +403,7 @@ Status WriteOverlay(const std::filesystem::path& path, const cv::Mat& image,
   }
   // Dim the photograph so the lines stand out.
   bgr.convertTo(bgr, -1, 0.6, 0);
-  // Sub-pixel drawing: cv::line takes fixed-point coordinates with `shift` fractional bits.
-  constexpr int kShift = 4;
-  constexpr double kScale = 1 << kShift;
-  const auto fixed = [&](double x, double y) {
-    return cv::Point(static_cast<int>(std::lround(x * kScale)),
-                     static_cast<int>(std::lround(y * kScale)));
-  };
+  const auto fixed = [](double x, double y) { return Fixed(x, y); };
   if (grouper != nullptr && layers.search_lines) {
     // The grown part of every search line, from its origin to its tip (pixel centres).
     const SearchLineStore& s = grouper->search_lines();
@@ -314,11 +446,6 @@ Status WriteOverlay(const std::filesystem::path& path, const cv::Mat& image,
     draw(grouper->collinearities(), cv::Scalar(255, 120, 40), 2);
     draw(grouper->l_junctions(), cv::Scalar(40, 40, 255), 3);
     draw(grouper->t_junctions(), cv::Scalar(0, 230, 255), 4);
-  }
-  try {
-    if (!cv::imwrite(path.string(), bgr)) return NotFound("cannot write " + path.string());
-  } catch (const cv::Exception& e) {
-    return NotFound("cannot write " + path.string() + ": " + e.what());
   }
   return Status::Ok();
 }

@@ -75,4 +75,15 @@ Status WriteOverlay(const std::filesystem::path& path, const cv::Mat& image,
                     const std::vector<Segment2>& lines, const LineGrouper* grouper = nullptr,
                     const OverlayLayers& layers = {});
 
+// The image as 8-bit BGR, dimmed, with the lines / junctions / search lines drawn.
+Status DrawBase(const cv::Mat& image, const std::vector<Segment2>& lines,
+                const LineGrouper* grouper, const OverlayLayers& layers, cv::Mat& bgr);
+
+// The four panels of the paper's Fig. 8 in one 2 x 2 PNG: (1) lines, junctions and search
+// lines as `layers` asks, (2) the unmasked closures, (3) the unmasked rectangles (and the
+// unmasked flaps' shared edges), (4) the detected shapes (unmasked cubes: outline, visible
+// edges, estimated hidden vertex).
+Status WriteOverlayPanels(const std::filesystem::path& path, const cv::Mat& image,
+                          const GestaltTree& tree, const OverlayLayers& layers = {});
+
 }  // namespace gestalt
