@@ -75,8 +75,11 @@ void CubeStore::MaskNew(uint32_t k) {
 
 // --- former ---
 
-void CubeFormer::Prepare(const CubeOptions& options) {
+void CubeFormer::Prepare(const CubeOptions& options, const uint8_t* edges, int width, int height) {
   options_ = options;
+  edges_ = edges;
+  width_ = width;
+  height_ = height;
   store_.Clear();
   candidates_.clear();
   flap_of_pair_.clear();
@@ -149,8 +152,14 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
   if (options_.two_faces) {
     CubeGeometry two;
     const Vec2 mid = (geo.inner[0] + geo.inner[1]) * 0.5;
-    two.v = {mid,         geo.inner[0], geo.inner[1], geo.outer[0][0], geo.outer[0][1],
-             geo.outer[1][0], geo.outer[1][1], mid};
+    two.v = {mid,
+             geo.inner[0],
+             geo.inner[1],
+             geo.outer[0][0],
+             geo.outer[0][1],
+             geo.outer[1][0],
+             geo.outer[1][1],
+             mid};
     if (!Duplicate(two)) {
       created.push_back(store_.Append(CubeKind::kTwoFaces, two, {f.value, kNone, kNone}, kNone, 0,
                                       1, options_.two_face_weight * flaps.sig(f), true));
@@ -171,6 +180,21 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
                    false};
     for (uint32_t l = 0; l < g.l_junctions().Size() && !cand.closed; ++l) {
       TryClose(g, flaps, cand, l, created);
+    }
+    if (!cand.closed && options_.edge_closing && Distance(r, p) >= options_.min_edge_px &&
+        Distance(q, p) >= options_.min_edge_px && EdgeSupport(r, p) >= options_.min_edge_support &&
+        EdgeSupport(q, p) >= options_.min_edge_support) {
+      cand.closed = true;
+      CubeGeometry cube;
+      cube.v = {c, geo.inner[1 - k], r, q, geo.outer[0][1 - k], p, geo.outer[1][1 - k], Vec2{}};
+      double parallelity, ratio;
+      const bool valid = Measure(options_, cube, parallelity, ratio);
+      const double sig =
+          3.0 * flaps.sig(f) / (2.0 * std::max(parallelity, options_.min_parallelity));
+      if (!Duplicate(cube)) {
+        created.push_back(store_.Append(CubeKind::kClosedFlap, cube, {f.value, kNone, kNone}, kNone,
+                                        parallelity, ratio, sig, valid));
+      }
     }
     if (!cand.closed) candidates_.push_back(cand);
   }
@@ -212,6 +236,38 @@ bool CubeFormer::TryClose(const LineGrouper& g, const FlapStore& flaps, Candidat
   created.push_back(store_.Append(CubeKind::kClosedFlap, geo, {c.flap, kNone, kNone}, l,
                                   parallelity, ratio, sig, valid));
   return true;
+}
+
+double CubeFormer::EdgeSupport(Vec2 a, Vec2 b) const {
+  if (edges_ == nullptr) return 0;
+  int x0 = static_cast<int>(std::lround(a.x)), y0 = static_cast<int>(std::lround(a.y));
+  const int x1 = static_cast<int>(std::lround(b.x)), y1 = static_cast<int>(std::lround(b.y));
+  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
+  const int sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
+  int err = dx + dy, total = 0, covered = 0;
+  for (;;) {
+    ++total;
+    bool hit = false;
+    for (int yy = y0 - 1; yy <= y0 + 1 && !hit; ++yy) {
+      for (int xx = x0 - 1; xx <= x0 + 1 && !hit; ++xx) {
+        hit = xx >= 0 && yy >= 0 && xx < width_ && yy < height_ &&
+              edges_[static_cast<std::size_t>(yy) * static_cast<std::size_t>(width_) +
+                     static_cast<std::size_t>(xx)] != 0;
+      }
+    }
+    covered += hit ? 1 : 0;
+    if (x0 == x1 && y0 == y1) break;
+    const int e2 = 2 * err;
+    if (e2 >= dy) {
+      err += dy;
+      x0 += sx;
+    }
+    if (e2 <= dx) {
+      err += dx;
+      y0 += sy;
+    }
+  }
+  return total > 0 ? static_cast<double>(covered) / total : 0;
 }
 
 bool CubeFormer::Duplicate(const CubeGeometry& geo) const {

@@ -25,6 +25,11 @@
 //     -- below the cubes of ways 1 and 2 (which divide 3 flap sigs by 2 parallelity, a few
 //     tenths of a radian), so a three-face cube of the same object masks it. Seen from an
 //     edge-on or low viewpoint a cuboid shows two faces; the reference finds no cube there.
+//  4. Decision (beyond the reference): way 2 also closes a flap on edge evidence alone, when
+//     both predicted edges of the third face, oR(C) -> P and oR'(C) -> P, are covered by
+//     edgels (within 1 px) over at least min_edge_support of their pixels -- the third face's
+//     edges are in the image from the start, while its corner junction may come late or never
+//     (a short, foreshortened top face often yields no L-junction).
 #pragma once
 
 #include <array>
@@ -70,13 +75,21 @@ struct CubeOptions {
   // three-face cubes of the same flap, whose sig is 3 sig(flap) / (2 parallelity)).
   double two_face_weight = 1.0;
   bool two_faces = true;  // create way-3 hypotheses at all
+  // Way 4: both predicted edges this well covered by edgels (the rectangles' support bar, 6
+  // of 10), each at least min_edge_px long (shorter ones are covered by the flap's own edges
+  // near the corner).
+  double min_edge_support = 0.6;
+  double min_edge_px = 5.0;
+  // Off by default: on playground it gained 3 cubes and lost 2 false ones, on playground-seq
+  // it lost 15 and added 8 (a flap of two obj's faces gets a third face; docs/RESULTS.md).
+  bool edge_closing = false;
 };
 
 enum class CubeKind : uint8_t { kThreeFlaps = 0, kClosedFlap = 1, kTwoFaces = 2 };
 
 // Vertex layout (kTwoFaces: v[0] = v[7] = the shared edge's midpoint, v[1], v[2] = its ends,
-// v[3..6] = the outer corners): v[0] = C (three faces), v[1..3] = V1..V3 (two faces), v[4] = F12, v[5] = F23,
-// v[6] = F31 (one face), v[7] = the hidden vertex (estimated).
+// v[3..6] = the outer corners): v[0] = C (three faces), v[1..3] = V1..V3 (two faces), v[4] = F12,
+// v[5] = F23, v[6] = F31 (one face), v[7] = the hidden vertex (estimated).
 struct CubeGeometry {
   std::array<Vec2, 8> v;
 };
@@ -122,7 +135,9 @@ class CubeStore {
 
 class CubeFormer {
  public:
-  void Prepare(const CubeOptions& options);
+  // `edges`: one byte per pixel, non-zero where an edgel lies (row-major, width x height);
+  // must outlive the former's use (way 4 reads it).
+  void Prepare(const CubeOptions& options, const uint8_t* edges, int width, int height);
   void OnFlap(const LineGrouper& g, const RectangleStore& rects, const FlapStore& flaps, FlapId f,
               std::vector<CubeId>& created);
   void OnLJunction(const LineGrouper& g, const FlapStore& flaps, uint32_t l,
@@ -149,7 +164,10 @@ class CubeFormer {
                            const std::array<uint32_t, 3>& flap_ids,
                            const std::array<RectangleId, 3>& r, std::vector<CubeId>& created);
   bool Duplicate(const CubeGeometry& geo) const;
+  double EdgeSupport(Vec2 a, Vec2 b) const;
   CubeOptions options_;
+  const uint8_t* edges_ = nullptr;
+  int width_ = 0, height_ = 0;
   CubeStore store_;
   std::vector<Candidate> candidates_;
   std::map<std::pair<uint32_t, uint32_t>, uint32_t> flap_of_pair_;  // sorted rectangle ids

@@ -1,5 +1,8 @@
 #include "engine/gestalt_tree.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace gestalt {
 
 void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
@@ -8,7 +11,19 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   closures_.Prepare(options.closures);
   rectangles_.Prepare(low_level.width, low_level.height, options.rectangles);
   flaps_.Prepare(options.flaps);
-  cubes_.Prepare(options.cubes);
+  const int w = low_level.width, h = low_level.height;
+  edge_map_.assign(
+      static_cast<std::size_t>(std::max(0, w)) * static_cast<std::size_t>(std::max(0, h)), 0);
+  const auto xs = segments.x();
+  const auto ys = segments.y();
+  for (std::size_t e = 0; e < xs.size(); ++e) {
+    const long x = std::lround(xs[e]), y = std::lround(ys[e]);
+    if (x >= 0 && y >= 0 && x < w && y < h) {
+      edge_map_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                static_cast<std::size_t>(x)] = 1;
+    }
+  }
+  cubes_.Prepare(options.cubes, edge_map_.data(), w, h);
 }
 
 const LineGroupingSummary& GestaltTree::Run(const Budget& budget,

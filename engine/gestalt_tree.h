@@ -62,6 +62,7 @@ class GestaltTree {
   RectangleFormer rectangles_;
   FlapFormer flaps_;
   CubeFormer cubes_;
+  std::vector<uint8_t> edge_map_;  // per pixel: an edgel lies here (cubes' way 4)
   std::vector<ClosureId> new_closures_;
   std::vector<RectangleId> new_rectangles_;
   std::vector<FlapId> new_flaps_;

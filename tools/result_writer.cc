@@ -358,8 +358,8 @@ Status WriteOverlayPanels(const std::filesystem::path& path, const cv::Mat& imag
     if (cubes.masked(id)) continue;
     ++shown;
     const auto& v = cubes.geometry(id).v;
-    const cv::Scalar colour = cubes.kind(id) == CubeKind::kTwoFaces ? cv::Scalar(255, 200, 0)
-                                                                    : cv::Scalar(0, 255, 255);
+    const cv::Scalar colour =
+        cubes.kind(id) == CubeKind::kTwoFaces ? cv::Scalar(255, 200, 0) : cv::Scalar(0, 255, 255);
     DrawPolygon(shapes, cubes.Outline(id), colour, 2);
     if (cubes.kind(id) != CubeKind::kTwoFaces) {
       // Visible inner edges from the common vertex, and the hidden vertex.
