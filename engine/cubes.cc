@@ -30,6 +30,18 @@ bool Inside(const std::vector<Vec2>& hull, Vec2 p) {
 
 // --- store ---
 
+int Evidence(CubeKind k) {
+  switch (k) {
+    case CubeKind::kThreeFlaps:
+      return 2;
+    case CubeKind::kClosedFlap:
+      return 1;
+    case CubeKind::kTwoFaces:
+      return 0;
+  }
+  return 0;
+}
+
 CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
                          const std::array<uint32_t, 3>& flaps, uint32_t closing_l,
                          double parallelity, double ratio, double sig, bool valid) {
@@ -59,10 +71,14 @@ std::vector<Vec2> CubeStore::Outline(CubeId c) const {
 }
 
 void CubeStore::MaskNew(uint32_t k) {
-  const auto masks = [&](uint32_t j, uint32_t i) {
-    return valid_[j] != 0 && sig_[j] > sig_[i] && Distance(centre_[j], centre_[i]) < radius_[i];
+  // Stronger: more evidence (faces seen and how), then sig.
+  const auto stronger = [&](uint32_t a, uint32_t b) {
+    const int ea = Evidence(kind_[a]), eb = Evidence(kind_[b]);
+    return ea != eb ? ea > eb : sig_[a] > sig_[b];
   };
-  const auto stronger = [&](uint32_t a, uint32_t b) { return sig_[a] > sig_[b]; };
+  const auto masks = [&](uint32_t j, uint32_t i) {
+    return valid_[j] != 0 && stronger(j, i) && Distance(centre_[j], centre_[i]) < radius_[i];
+  };
   for (uint32_t i = 0; i < k; ++i) {
     if (masks(k, i) && (masked_by_[i] == CubeId::kInvalid || stronger(k, masked_by_[i]))) {
       masked_by_[i] = k;
@@ -160,7 +176,7 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
              geo.outer[1][0],
              geo.outer[1][1],
              mid};
-    if (!Duplicate(two)) {
+    if (!Duplicate(two, CubeKind::kTwoFaces)) {
       created.push_back(store_.Append(CubeKind::kTwoFaces, two, {f.value, kNone, kNone}, kNone, 0,
                                       1, options_.two_face_weight * flaps.sig(f), true));
     }
@@ -191,7 +207,7 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
       const bool valid = Measure(options_, cube, parallelity, ratio);
       const double sig =
           3.0 * flaps.sig(f) / (2.0 * std::max(parallelity, options_.min_parallelity));
-      if (!Duplicate(cube)) {
+      if (!Duplicate(cube, CubeKind::kClosedFlap)) {
         created.push_back(store_.Append(CubeKind::kClosedFlap, cube, {f.value, kNone, kNone}, kNone,
                                         parallelity, ratio, sig, valid));
       }
@@ -232,7 +248,7 @@ bool CubeFormer::TryClose(const LineGrouper& g, const FlapStore& flaps, Candidat
   const bool valid = Measure(options_, geo, parallelity, ratio);
   const double sig =
       3.0 * flaps.sig(FlapId(c.flap)) / (2.0 * std::max(parallelity, options_.min_parallelity));
-  if (Duplicate(geo)) return true;
+  if (Duplicate(geo, CubeKind::kClosedFlap)) return true;
   created.push_back(store_.Append(CubeKind::kClosedFlap, geo, {c.flap, kNone, kNone}, l,
                                   parallelity, ratio, sig, valid));
   return true;
@@ -270,13 +286,14 @@ double CubeFormer::EdgeSupport(Vec2 a, Vec2 b) const {
   return total > 0 ? static_cast<double>(covered) / total : 0;
 }
 
-bool CubeFormer::Duplicate(const CubeGeometry& geo) const {
+bool CubeFormer::Duplicate(const CubeGeometry& geo, CubeKind kind) const {
   Vec2 c{0, 0};
   for (int k = 1; k <= 6; ++k) c = c + geo.v[k] * (1.0 / 6);
   double r = 0;
   for (int k = 1; k <= 6; ++k) r = std::max(r, Distance(c, geo.v[k]));
   const double tol = std::max(options_.duplicate_min_px, options_.duplicate_fraction * r);
   for (uint32_t i = 0; i < store_.Size(); ++i) {
+    if (Evidence(store_.kind(CubeId(i))) < Evidence(kind)) continue;
     const auto& v = store_.geometry(CubeId(i)).v;
     bool same = true;
     for (int k = 1; k <= 6 && same; ++k) {
@@ -377,7 +394,7 @@ void CubeFormer::FromThreeRectangles(const RectangleStore& rects, const FlapStor
   double flap_sig = 0;
   for (uint32_t f : flap_ids) flap_sig += flaps.sig(FlapId(f));
   const double sig = flap_sig / (2.0 * std::max(parallelity, options_.min_parallelity));
-  if (Duplicate(geo)) return;
+  if (Duplicate(geo, CubeKind::kThreeFlaps)) return;
   created.push_back(
       store_.Append(CubeKind::kThreeFlaps, geo, flap_ids, kNone, parallelity, ratio, sig, valid));
 }

@@ -19,7 +19,9 @@
 // each pair of the 3 visible parallel edges, masked above max_parallelity; edge-length ratio
 // between directions outside [1 / max_ratio, max_ratio] masked. sig = sum of flap sigs /
 // (2 parallelity) (way 2: 3 sig(flap) / (2 parallelity)). Masking (incremental, exact): cube i
-// is masked by the strongest valid j with sig_j > sig_i whose centre lies within i's radius.
+// is masked by the strongest valid j stronger than i whose centre lies within i's radius;
+// decision: "stronger" compares Evidence() first and sig second (the reference compares sig
+// only, and builds way-2 cubes only where no way-1 cube exists).
 //  3. Decision (beyond the reference): every flap is also a cuboid seen with two faces
 //     (kTwoFaces; its silhouette is the flap's outline), with sig = two_face_weight * sig(flap)
 //     -- below the cubes of ways 1 and 2 (which divide 3 flap sigs by 2 parallelity, a few
@@ -86,6 +88,9 @@ struct CubeOptions {
 };
 
 enum class CubeKind : uint8_t { kThreeFlaps = 0, kClosedFlap = 1, kTwoFaces = 2 };
+// How much a kind has seen: three rectangles (2) > a flap closed by a corner (1) > two faces
+// (0). Masking compares evidence first, then sig; a cube duplicates only one with as much.
+int Evidence(CubeKind k);
 
 // Vertex layout (kTwoFaces: v[0] = v[7] = the shared edge's midpoint, v[1], v[2] = its ends,
 // v[3..6] = the outer corners): v[0] = C (three faces), v[1..3] = V1..V3 (two faces), v[4] = F12,
@@ -163,7 +168,8 @@ class CubeFormer {
   void FromThreeRectangles(const RectangleStore& rects, const FlapStore& flaps,
                            const std::array<uint32_t, 3>& flap_ids,
                            const std::array<RectangleId, 3>& r, std::vector<CubeId>& created);
-  bool Duplicate(const CubeGeometry& geo) const;
+  // Is there an earlier cube with at least this kind's evidence at the same vertices?
+  bool Duplicate(const CubeGeometry& geo, CubeKind kind) const;
   double EdgeSupport(Vec2 a, Vec2 b) const;
   CubeOptions options_;
   const uint8_t* edges_ = nullptr;

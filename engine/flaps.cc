@@ -75,7 +75,7 @@ void FlapFormer::OnRectangle(const ClosureStore& closures, const RectangleStore&
         ++shared;
       }
     }
-    if (superposed || shared == 0) continue;
+    if (superposed) continue;
     // Inner corners: the closest pair, then the closest remaining pair.
     const auto& pr = rects.corners(r);
     const auto& pq = rects.corners(q);
@@ -109,6 +109,14 @@ void FlapFormer::OnRectangle(const ClosureStore& closures, const RectangleStore&
     geo.inner = {(pr[i0] + pq[j0]) * 0.5, (pr[i1] + pq[j1]) * 0.5};
     const double edge = Distance(geo.inner[0], geo.inner[1]);
     if (std::max(d[i0][j0], d[i1][j1]) > options_.max_gap_fraction * edge) continue;
+    // Without a shared line (the common edge was found as different pieces of a split line,
+    // or as two lines), the rectangles must lie on opposite sides of the common edge.
+    if (shared == 0) {
+      const Vec2 axis = geo.inner[1] - geo.inner[0];
+      const double sr = Cross(axis, rects.centre(r) - geo.inner[0]);
+      const double sq = Cross(axis, rects.centre(q) - geo.inner[0]);
+      if (!(sr * sq < 0)) continue;
+    }
     // Outer corner next to inner k: the neighbour of the inner corner that is not inner.
     const auto other = [](int a, int b) { return (a + 1) % 4 == b ? (a + 3) % 4 : (a + 1) % 4; };
     geo.outer[0] = {pr[other(i0, i1)], pr[other(i1, i0)]};

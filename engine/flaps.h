@@ -1,8 +1,11 @@
 // Flaps: two rectangles that share an edge without lying one inside the other -- two faces of
 // a cuboid (reference vs3-algorithms.md section 7).
 //
-// A new rectangle R is paired with every earlier one R': their closures must share a line,
-// traversed in opposite senses by the two (same sense = superposed). Corners: of the 4 x 4
+// A new rectangle R is paired with every earlier one R': a line their closures share must be
+// traversed in opposite senses by the two (same sense = superposed). Decision: the reference
+// demands a shared line; we also accept rectangles that share none but lie on opposite sides
+// of their common edge -- T-junction splits and broken edges often give the two faces
+// different pieces of one edge. Corners: of the 4 x 4
 // corner distances the closest pair and then the closest remaining pair are the inner corners
 // (merged to their means), the other two of each rectangle are outer; meanGap = the mean of
 // the two inner distances. Decision: the two inner corners must be neighbours in each

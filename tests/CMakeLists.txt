@@ -37,6 +37,9 @@ gestalt_add_test(engine low_level_test
 gestalt_add_test(engine search_index_test
   SOURCES engine/search_index_test.cc
   DEPS gestalt::engine gestalt_test_support opencv_imgcodecs)
+gestalt_add_test(engine gestalt_tree_test
+  SOURCES engine/gestalt_tree_test.cc
+  DEPS gestalt::engine gestalt_test_support)
 gestalt_add_test(engine line_grouping_test
   SOURCES engine/line_grouping_test.cc
   DEPS gestalt::engine gestalt_test_support)

@@ -401,5 +401,64 @@ TEST(GestaltCli, LineScorerAcceptsOutputAndFindsTheRectangle) {
   EXPECT_GT(std::stod(f_text), kMinRectangleF) << eval.out;
 }
 
+// The shape evaluator of shared/eval accepts our output (shapes, gestalts) and matches the
+// drawn cube: a cube image with a GT file made from the drawn silhouette gives recall 1.
+TEST(GestaltCli, ShapeEvaluatorAcceptsOutputAndFindsTheDrawnCube) {
+  const std::optional<fs::path> evaluator = testing::SharedPath("eval/evaluate.py");
+  if (!evaluator) GTEST_SKIP() << "GESTALT_SHARED_DIR/eval/evaluate.py not present";
+  ScopedTempDir dir;
+  if (RunProgram("sh", {"-c", "command -v python3"}, dir).exit_code != 0) {
+    GTEST_SKIP() << "python3 not found";
+  }
+  // Three flat-shaded faces meeting at c, edges c -> c + e[k].
+  const cv::Point2d c(330, 250);
+  const cv::Point2d e[3] = {{2, 92}, {-104, -28}, {96, -36}};
+  cv::Mat image = testing::FlatImage({640, 480}, 40);
+  const uint8_t greys[3] = {140, 210, 90};
+  for (int k = 0; k < 3; ++k) {
+    const cv::Point2d a = e[k], b = e[(k + 1) % 3];
+    testing::FillPolygon(image, {c, c + a, c + a + b, c + b}, greys[k]);
+  }
+  fs::create_directory(dir.File("gt"));
+  fs::create_directory(dir.File("img"));
+  WriteImage(dir.File("img") / "cube.png", image);
+  nlohmann::json outline = nlohmann::json::array();
+  // The silhouette, in the evaluator's orientation (it takes the hull anyway).
+  for (const cv::Point2d& p :
+       {c + e[0], c + e[0] + e[1], c + e[1], c + e[1] + e[2], c + e[2], c + e[2] + e[0]}) {
+    outline.push_back({p.x, p.y});
+  }
+  const nlohmann::json gt = {
+      {"image", "cube.png"},
+      {"width", 640},
+      {"height", 480},
+      {"objects",
+       {{{"id", 0}, {"type", "cube"}, {"visible_fraction", 1.0}, {"outline", outline}}}}};
+  WriteBytes(dir.File("gt") / "cube.json", gt.dump());
+
+  const fs::path out = dir.File("out");
+  const Result detect = RunGestalt(
+      {"detect", "-q", "--budget-cycles", "40000", "--out", out.string(), dir.File("img").string()},
+      dir);
+  ASSERT_EQ(detect.exit_code, 0) << detect.err;
+  const nlohmann::json doc = ReadJson(out / "cube.json");
+  ASSERT_TRUE(doc["shapes"].is_array());
+  ASSERT_FALSE(doc["shapes"].empty());
+  for (const char* key : {"closures", "rectangles", "flaps", "cubes"}) {
+    EXPECT_TRUE(doc["gestalts"][key].is_array()) << key;
+  }
+  const Result eval =
+      RunProgram("python3",
+                 {evaluator->string(), "--gt", dir.File("gt").string(), out.string(), "--json",
+                  dir.File("eval.json").string(), "--require-all"},
+                 dir);
+  ASSERT_EQ(eval.exit_code, 0) << eval.out << eval.err;
+  const nlohmann::json figures = ReadJson(dir.File("eval.json"));
+  ASSERT_TRUE(figures["runs"].is_array() && !figures["runs"].empty()) << figures.dump();
+  const nlohmann::json& cube = figures["runs"][0]["per_class"]["cube"];
+  EXPECT_EQ(cube["recall"], 1.0) << eval.out;
+  EXPECT_EQ(cube["precision"], 1.0) << eval.out;
+}
+
 }  // namespace
 }  // namespace gestalt

@@ -1,0 +1,336 @@
+// Tests of the cube branch of the Gestalt tree (engine/gestalt_tree.h) on drawn images: a drawn
+// cube becomes a cube hypothesis with its vertices where they were drawn, one face a rectangle
+// and no cube, two faces a flap, flat and noisy images no cube; masking keeps the stronger of
+// two overlapping hypotheses; and the anytime contract above the junctions -- same seed and
+// cycles give the same Gestalts, more cycles never lose a cube.
+#include "engine/gestalt_tree.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "engine/low_level.h"
+#include "tests/support/synthetic_images.h"
+
+namespace gestalt {
+namespace {
+
+using testing::AddGaussianNoise;
+using testing::FillPolygon;
+using testing::FlatImage;
+using testing::ViewOfMat;
+
+// Cycles enough for the search lines of a few drawn shapes to run out.
+constexpr int64_t kManyCycles = 40000;
+// Issue 4: a drawn cube's hypothesis has its vertices within 2 px of the drawn ones.
+constexpr double kVertexTolerancePx = 2.0;
+
+struct Tree {
+  explicit Tree(const cv::Mat& gray, uint64_t seed = 1) {
+    RunLowLevelSerial(ViewOfMat(gray), LowLevelOptions{}, frame);
+    GestaltOptions o;
+    o.lines.seed = seed;
+    tree.Prepare(frame.lines(), frame.segments(), frame.summary(), o);
+  }
+  Tree(const Tree&) = delete;
+  Tree& operator=(const Tree&) = delete;
+  LowLevelFrame frame;
+  GestaltTree tree;
+};
+
+// A cube drawn as three flat-shaded faces meeting at `c`, with edges c -> c + e[k].
+struct DrawnCube {
+  Vec2 c;
+  std::array<Vec2, 3> e;
+  // The 6 silhouette vertices.
+  std::vector<Vec2> Silhouette() const {
+    return {c + e[0], c + e[0] + e[1], c + e[1], c + e[1] + e[2], c + e[2], c + e[2] + e[0]};
+  }
+};
+
+cv::Point2d P(Vec2 v) { return {v.x, v.y}; }
+
+void DrawFace(cv::Mat& img, Vec2 c, Vec2 a, Vec2 b, uint8_t grey) {
+  FillPolygon(img, {P(c), P(c + a), P(c + a + b), P(c + b)}, grey);
+}
+
+void DrawCube(cv::Mat& img, const DrawnCube& k, const std::array<uint8_t, 3>& greys) {
+  DrawFace(img, k.c, k.e[0], k.e[1], greys[0]);
+  DrawFace(img, k.c, k.e[1], k.e[2], greys[1]);
+  DrawFace(img, k.c, k.e[2], k.e[0], greys[2]);
+}
+
+// The standard test cube: a vertical edge down from c, two receding edges up-left and up-right.
+DrawnCube StandardCube(Vec2 c, double scale = 1.0) {
+  return {c, {Vec2{2, 92} * scale, Vec2{-104, -28} * scale, Vec2{96, -36} * scale}};
+}
+
+double NearestDistance(const std::vector<Vec2>& pts, Vec2 p) {
+  double best = 1e300;
+  for (const Vec2& q : pts) best = std::min(best, Distance(p, q));
+  return best;
+}
+
+// Unmasked cubes (the output) whose outline has a vertex within tolerance of every drawn
+// silhouette vertex and no vertex far from them.
+int MatchingCubes(const GestaltTree& t, const DrawnCube& k, bool need_three_faces) {
+  int n = 0;
+  const std::vector<Vec2> truth = k.Silhouette();
+  for (uint32_t i = 0; i < t.cubes().Size(); ++i) {
+    const CubeId id(i);
+    if (t.cubes().masked(id)) continue;
+    if (need_three_faces && t.cubes().kind(id) == CubeKind::kTwoFaces) continue;
+    const std::vector<Vec2> outline = t.cubes().Outline(id);
+    bool ok = outline.size() == truth.size();
+    for (const Vec2& v : truth) ok = ok && NearestDistance(outline, v) <= kVertexTolerancePx;
+    if (need_three_faces) {
+      ok = ok && Distance(t.cubes().geometry(id).v[0], k.c) <= kVertexTolerancePx;
+    }
+    n += ok ? 1 : 0;
+  }
+  return n;
+}
+
+int UnmaskedCubes(const GestaltTree& t) {
+  int n = 0;
+  for (uint32_t i = 0; i < t.cubes().Size(); ++i) n += t.cubes().masked(CubeId(i)) ? 0 : 1;
+  return n;
+}
+
+template <typename Store>
+void ExpectColumnsInSync(const Store& store) {
+  for (const std::size_t s : store.ColumnSizes()) EXPECT_EQ(s, store.Size());
+}
+
+TEST(GestaltTree, DrawnCubeGivesACubeWithItsVertices) {
+  cv::Mat img = FlatImage({640, 480}, 40);
+  const DrawnCube k = StandardCube({330, 250});
+  DrawCube(img, k, {140, 210, 90});
+  Tree t(img);
+  t.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_GE(t.tree.rectangles().Size(), 3u);
+  EXPECT_GE(t.tree.flaps().Size(), 2u);
+  EXPECT_EQ(MatchingCubes(t.tree, k, /*need_three_faces=*/true), 1);
+  // The estimated hidden vertex lies inside the silhouette, near c + sum of edges.
+  for (uint32_t i = 0; i < t.tree.cubes().Size(); ++i) {
+    const CubeId id(i);
+    if (t.tree.cubes().masked(id) || t.tree.cubes().kind(id) == CubeKind::kTwoFaces) continue;
+    const Vec2 hidden = t.tree.cubes().geometry(id).v[7];
+    EXPECT_LT(Distance(hidden, k.c + k.e[0] + k.e[1] + k.e[2]), 20.0);
+  }
+  ExpectColumnsInSync(t.tree.closures());
+  ExpectColumnsInSync(t.tree.rectangles());
+  ExpectColumnsInSync(t.tree.flaps());
+  ExpectColumnsInSync(t.tree.cubes());
+}
+
+TEST(GestaltTree, OneFaceGivesARectangleButNoCube) {
+  cv::Mat img = FlatImage({640, 480}, 40);
+  DrawFace(img, {220, 150}, {190, 12}, {-8, 160}, 170);
+  Tree t(img);
+  t.tree.Run(Budget::Cycles(kManyCycles));
+  ASSERT_GE(t.tree.rectangles().Size(), 1u);
+  // The strongest rectangle is the drawn face.
+  uint32_t best = 0;
+  for (uint32_t i = 1; i < t.tree.rectangles().Size(); ++i) {
+    if (t.tree.rectangles().sig(RectangleId(i)) > t.tree.rectangles().sig(RectangleId(best))) {
+      best = i;
+    }
+  }
+  const std::vector<Vec2> truth = {{220, 150}, {410, 162}, {402, 322}, {212, 310}};
+  for (int q = 0; q < 4; ++q) {
+    const Vec2 corner = t.tree.rectangles().corner(RectangleId(best), q);
+    EXPECT_LE(NearestDistance(truth, corner), kVertexTolerancePx);
+  }
+  EXPECT_FALSE(t.tree.rectangles().masked(RectangleId(best)));
+  EXPECT_EQ(t.tree.flaps().Size(), 0u);
+  EXPECT_EQ(UnmaskedCubes(t.tree), 0);
+}
+
+TEST(GestaltTree, TwoFacesGiveAFlapAndNoThreeFaceCube) {
+  cv::Mat img = FlatImage({640, 480}, 40);
+  const Vec2 c{320, 160};
+  DrawFace(img, c, {0, 150}, {-120, -20}, 150);
+  DrawFace(img, c, {0, 150}, {110, -25}, 90);
+  Tree t(img);
+  t.tree.Run(Budget::Cycles(kManyCycles));
+  ASSERT_GE(t.tree.flaps().Size(), 1u);
+  bool shared_edge_found = false;
+  for (uint32_t i = 0; i < t.tree.flaps().Size(); ++i) {
+    const FlapGeometry& f = t.tree.flaps().geometry(FlapId(i));
+    const std::vector<Vec2> ends = {c, c + Vec2{0, 150}};
+    shared_edge_found |= NearestDistance(ends, f.inner[0]) <= kVertexTolerancePx &&
+                         NearestDistance(ends, f.inner[1]) <= kVertexTolerancePx;
+  }
+  EXPECT_TRUE(shared_edge_found);
+  for (uint32_t i = 0; i < t.tree.cubes().Size(); ++i) {
+    const CubeId id(i);
+    if (!t.tree.cubes().masked(id)) {
+      EXPECT_EQ(t.tree.cubes().kind(id), CubeKind::kTwoFaces);
+    }
+  }
+}
+
+TEST(GestaltTree, FlatImageAndNoiseGiveNoCube) {
+  {
+    Tree t(FlatImage({320, 240}, 128));
+    t.tree.Run(Budget::Cycles(kManyCycles));
+    EXPECT_EQ(t.tree.cubes().Size(), 0u);
+  }
+  cv::Mat noise = FlatImage({320, 240}, 128);
+  AddGaussianNoise(noise, 12.0, 7);
+  Tree t(noise);
+  t.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_EQ(UnmaskedCubes(t.tree), 0);
+}
+
+TEST(GestaltTree, MaskingKeepsTheStrongerOfTwoOverlappingRectangles) {
+  RectangleStore store;
+  const std::array<Vec2, 4> a = {Vec2{100, 100}, Vec2{200, 100}, Vec2{200, 200}, Vec2{100, 200}};
+  const std::array<Vec2, 4> b = {Vec2{105, 104}, Vec2{204, 102}, Vec2{203, 203}, Vec2{102, 201}};
+  const std::array<Vec2, 4> far = {Vec2{400, 100}, Vec2{500, 100}, Vec2{500, 200}, Vec2{400, 200}};
+  const RectangleId weak = store.Append(ClosureId(0), a, {0, 1, 2, 3}, 50.0, 4.0);
+  const RectangleId strong = store.Append(ClosureId(1), b, {4, 5, 6, 7}, 80.0, 9.0);
+  const RectangleId alone = store.Append(ClosureId(2), far, {8, 9, 10, 11}, 10.0, 1.0);
+  EXPECT_EQ(store.masked_by(weak), strong);
+  EXPECT_FALSE(store.masked(strong));
+  EXPECT_FALSE(store.masked(alone));
+  ExpectColumnsInSync(store);
+}
+
+TEST(GestaltTree, MaskingKeepsTheStrongerOfTwoOverlappingCubes) {
+  CubeStore store;
+  const auto geo = [](Vec2 c) {
+    CubeGeometry g;
+    const DrawnCube k = StandardCube(c);
+    g.v = {k.c,
+           k.c + k.e[0],
+           k.c + k.e[1],
+           k.c + k.e[2],
+           k.c + k.e[0] + k.e[1],
+           k.c + k.e[1] + k.e[2],
+           k.c + k.e[2] + k.e[0],
+           Vec2{}};
+    return g;
+  };
+  const uint32_t none = CubeId::kInvalid;
+  const CubeId strong =
+      store.Append(CubeKind::kThreeFlaps, geo({300, 200}), {0, 1, 2}, none, 0.1, 1.0, 900.0, true);
+  const CubeId weak = store.Append(CubeKind::kTwoFaces, geo({306, 203}), {3, none, none}, none, 0.0,
+                                   1.0, 300.0, true);
+  EXPECT_EQ(store.masked_by(weak), strong);
+  EXPECT_FALSE(store.masked(strong));
+  // An invalid cube (failed the geometry tests) masks nobody and is itself masked.
+  const CubeId invalid = store.Append(CubeKind::kThreeFlaps, geo({300, 200}), {4, 5, 6}, none, 3.5,
+                                      1.0, 5000.0, false);
+  EXPECT_TRUE(store.masked(invalid));
+  EXPECT_FALSE(store.masked(strong));
+}
+
+TEST(GestaltTree, CubeGeometryTestsRejectSkewAndExtremeProportions) {
+  CubeOptions o;
+  const auto layout = [](const DrawnCube& k) {
+    CubeGeometry g;
+    g.v = {k.c,
+           k.c + k.e[0],
+           k.c + k.e[1],
+           k.c + k.e[2],
+           k.c + k.e[0] + k.e[1],
+           k.c + k.e[1] + k.e[2],
+           k.c + k.e[2] + k.e[0],
+           Vec2{}};
+    return g;
+  };
+  double par = 0, ratio = 0;
+  CubeGeometry good = layout(StandardCube({300, 200}));
+  EXPECT_TRUE(CubeFormer::Measure(o, good, par, ratio));
+  EXPECT_NEAR(par, 0.0, 1e-9);  // a parallel projection: all parallel edges parallel
+  // Hidden vertex: 0.9 of each edge from the far corners.
+  const DrawnCube k = StandardCube({300, 200});
+  const Vec2 expected = k.c + (k.e[0] + k.e[1] + k.e[2]) * ((2.0 + 0.9) / 3.0);
+  EXPECT_NEAR(good.v[7].x, expected.x, 1e-9);
+  EXPECT_NEAR(good.v[7].y, expected.y, 1e-9);
+  // Edges 10 times longer in one direction: masked by the proportion test.
+  DrawnCube thin = k;
+  thin.e[0] = thin.e[0] * 10.0;
+  CubeGeometry long_one = layout(thin);
+  EXPECT_FALSE(CubeFormer::Measure(o, long_one, par, ratio));
+  EXPECT_GT(ratio, o.max_ratio);
+  // A far corner moved off the parallelogram: parallelity grows past the bound.
+  CubeGeometry skew = layout(k);
+  skew.v[4] = skew.v[4] + Vec2{60, -70};
+  skew.v[5] = skew.v[5] + Vec2{-50, 80};
+  skew.v[6] = skew.v[6] + Vec2{70, 60};
+  EXPECT_FALSE(CubeFormer::Measure(o, skew, par, ratio));
+}
+
+TEST(GestaltTree, SameSeedAndCyclesGiveTheSameCubes) {
+  cv::Mat img = FlatImage({640, 480}, 40);
+  DrawCube(img, StandardCube({200, 200}, 0.8), {140, 210, 90});
+  DrawCube(img, StandardCube({470, 300}, 0.7), {120, 190, 70});
+  AddGaussianNoise(img, 3.0, 11);
+  const auto run = [&](uint64_t seed) {
+    Tree t(img, seed);
+    t.tree.Run(Budget::Cycles(15000));
+    std::vector<double> out;
+    for (uint32_t i = 0; i < t.tree.cubes().Size(); ++i) {
+      const CubeId id(i);
+      out.push_back(t.tree.cubes().sig(id));
+      out.push_back(t.tree.cubes().masked(id) ? 1 : 0);
+      for (const Vec2& v : t.tree.cubes().geometry(id).v) {
+        out.push_back(v.x);
+        out.push_back(v.y);
+      }
+    }
+    out.push_back(t.tree.closures().Size());
+    out.push_back(t.tree.rectangles().Size());
+    out.push_back(t.tree.flaps().Size());
+    return out;
+  };
+  EXPECT_EQ(run(5), run(5));
+  EXPECT_FALSE(run(5).empty());
+}
+
+// Quality must not fall as the budget grows: on a scene of several drawn cubes, the number of
+// cubes found (unmasked, at their drawn vertices) never drops from one cycle budget to the next,
+// and every cube hypothesis of a shorter run exists, unchanged, in the longer one.
+TEST(GestaltTree, MoreCyclesNeverLoseACube) {
+  cv::Mat img = FlatImage({640, 480}, 50);
+  const std::vector<DrawnCube> cubes = {
+      StandardCube({140, 150}, 0.7), StandardCube({470, 140}, 0.6), StandardCube({300, 330}, 0.8)};
+  DrawCube(img, cubes[0], {150, 220, 100});
+  DrawCube(img, cubes[1], {130, 200, 80});
+  DrawCube(img, cubes[2], {160, 230, 110});
+  AddGaussianNoise(img, 2.0, 3);
+  for (const uint64_t seed : {1u, 2u, 3u}) {
+    int previous_found = 0;
+    std::vector<std::array<Vec2, 8>> previous_cubes;
+    for (const int64_t cycles : {2000, 4000, 8000, 16000, 32000}) {
+      Tree t(img, seed);
+      t.tree.Run(Budget::Cycles(cycles));
+      int found = 0;
+      for (const DrawnCube& k : cubes) found += MatchingCubes(t.tree, k, false) > 0 ? 1 : 0;
+      EXPECT_GE(found, previous_found) << "seed " << seed << ", " << cycles << " cycles";
+      previous_found = found;
+      ASSERT_GE(t.tree.cubes().Size(), previous_cubes.size());
+      for (std::size_t i = 0; i < previous_cubes.size(); ++i) {
+        const auto& v = t.tree.cubes().geometry(CubeId(static_cast<uint32_t>(i))).v;
+        for (int q = 0; q < 8; ++q) {
+          EXPECT_EQ(v[q].x, previous_cubes[i][q].x);
+          EXPECT_EQ(v[q].y, previous_cubes[i][q].y);
+        }
+      }
+      previous_cubes.clear();
+      for (uint32_t i = 0; i < t.tree.cubes().Size(); ++i) {
+        previous_cubes.push_back(t.tree.cubes().geometry(CubeId(i)).v);
+      }
+    }
+    EXPECT_EQ(previous_found, 3) << "seed " << seed;
+  }
+}
+
+}  // namespace
+}  // namespace gestalt
