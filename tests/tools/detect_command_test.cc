@@ -158,8 +158,12 @@ TEST(GestaltCli, ValidRunWritesJsonAndOverlay) {
 
   const cv::Mat drawn = cv::imread((overlay / "rect.png").string(), cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(drawn.empty()) << "no overlay PNG";
-  EXPECT_EQ(drawn.size(), cv::Size(640, 480));
+  // Four panels of the image's size, 2 x 2 (Fig. 8 of the paper).
+  EXPECT_EQ(drawn.size(), cv::Size(2 * 640, 2 * 480));
   EXPECT_EQ(drawn.channels(), 3);
+  // The drawn rectangle is a closure: panel 2 (top right) is not just the dimmed image.
+  EXPECT_GE(doc["gestalts"]["closures"].size(), 1u);
+  EXPECT_GE(doc["gestalts"]["rectangles"].size(), 1u);
 }
 
 TEST(GestaltCli, BudgetDefaultsToTheDocumentedMilliseconds) {
