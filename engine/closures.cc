@@ -265,6 +265,7 @@ bool ClosureFormer::Search(const LineGrouper& g, JunctionType type, uint32_t id,
       }
       const uint32_t vnode = 2 * v + (1u - link.partner_end);
       const double dist = lu.dist + acc;
+      if (dist > options_.max_cost) continue;
       if (stamp_[vnode] == search_ && (done_[vnode] == search_ || label_[vnode].dist <= dist)) {
         continue;
       }

@@ -41,6 +41,11 @@ struct ClosureOptions {
   // Longest closure, in lines: bounds the search on large junction graphs. Cube faces have
   // 4 corners plus a few collinear gaps; 24 leaves ample room for general polygons.
   int max_lines = 24;
+  // Decision: paths costing more than this (the sum of their junctions' accidentalness) are
+  // not followed. A junction's acc is the chance it arose by accident, so a path beyond 2 is
+  // expected to hold two accidental junctions; the bound also keeps a search that finds no
+  // closure from walking the whole junction graph.
+  double max_cost = 2.0;
 };
 
 // One entry of a closure: line i is entered through junction i (between line i-1 and i).

@@ -16,6 +16,7 @@
 #   OUT/<name>/b<B>/<stem>.json  detector results at budget B (old *.json there are removed)
 #   OUT/<name>/curve.json        evaluate.py --json over all budgets
 #   OUT/<name>/curve.png         the anytime curve
+#   OUT/<name>/summary.md        per budget: recall, precision, AP, budget overshoot (median, max)
 # and, with two or more datasets, OUT/curve.png with all of them in one plot.
 # Exit status: 0 success, 2 bad usage or missing tool / dataset, 1 when a step fails.
 set -euo pipefail
@@ -126,7 +127,12 @@ for i in "${!datasets[@]}"; do
   "$plot" "$out/$name/curve.json" --out "$out/$name/curve.png" --class "$cls" \
     --title "Anytime curve: $name, $cls" || status=$?
   [ $status -eq 0 ] || die 1 "gestalt_plot_curve exited with status $status on $out/$name/curve.json"
-  echo "[$name] wrote $out/$name/curve.json and $out/$name/curve.png"
+  status=0
+  python3 "$repo/tools/sweep_summary.py" "$out/$name/curve.json" "${run_dirs[@]}" --class "$cls" \
+    >"$out/$name/summary.md" || status=$?
+  [ $status -eq 0 ] || die 1 "sweep_summary.py exited with status $status on $out/$name/curve.json"
+  cat "$out/$name/summary.md"
+  echo "[$name] wrote $out/$name/curve.json $out/$name/curve.png and $out/$name/summary.md"
   curves+=("$out/$name/curve.json")
 done
 
