@@ -42,10 +42,12 @@ struct ClosureOptions {
   // 4 corners plus a few collinear gaps; 24 leaves ample room for general polygons.
   int max_lines = 24;
   // Decision: paths costing more than this (the sum of their junctions' accidentalness) are
-  // not followed. A junction's acc is the chance it arose by accident, so a path beyond 2 is
-  // expected to hold two accidental junctions; the bound also keeps a search that finds no
-  // closure from walking the whole junction graph.
-  double max_cost = 2.0;
+  // not followed. A junction's acc is the chance it arose by accident, so a path beyond 1 is
+  // expected to hold an accidental junction; the bound also keeps a search that finds no
+  // closure from walking the whole junction graph. Measured on playground-seq at 50 ms
+  // (docs/RESULTS.md): bound 2 gave recall 0.544 / precision 0.809, 1 gave 0.555 / 0.840, 0.5
+  // gave 0.512 / 0.901.
+  double max_cost = 1.0;
 };
 
 // One entry of a closure: line i is entered through junction i (between line i-1 and i).
