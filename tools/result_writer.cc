@@ -359,9 +359,9 @@ Status WriteOverlayPanels(const std::filesystem::path& path, const cv::Mat& imag
     ++shown;
     const auto& v = cubes.geometry(id).v;
     const cv::Scalar colour =
-        cubes.kind(id) == CubeKind::kTwoFaces ? cv::Scalar(255, 200, 0) : cv::Scalar(0, 255, 255);
+        Evidence(cubes.kind(id)) == 0 ? cv::Scalar(255, 200, 0) : cv::Scalar(0, 255, 255);
     DrawPolygon(shapes, cubes.Outline(id), colour, 2);
-    if (cubes.kind(id) != CubeKind::kTwoFaces) {
+    if (Evidence(cubes.kind(id)) > 0) {
       // Visible inner edges from the common vertex, and the hidden vertex.
       for (int k = 1; k <= 3; ++k) {
         cv::line(shapes, Fixed(v[0]), Fixed(v[k]), colour, 1, cv::LINE_AA, kShift);

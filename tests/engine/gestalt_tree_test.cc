@@ -82,7 +82,7 @@ int MatchingCubes(const GestaltTree& t, const DrawnCube& k, bool need_three_face
   for (uint32_t i = 0; i < t.cubes().Size(); ++i) {
     const CubeId id(i);
     if (t.cubes().masked(id)) continue;
-    if (need_three_faces && t.cubes().kind(id) == CubeKind::kTwoFaces) continue;
+    if (need_three_faces && Evidence(t.cubes().kind(id)) == 0) continue;
     const std::vector<Vec2> outline = t.cubes().Outline(id);
     bool ok = outline.size() == truth.size();
     for (const Vec2& v : truth) ok = ok && NearestDistance(outline, v) <= kVertexTolerancePx;
@@ -117,7 +117,7 @@ TEST(GestaltTree, DrawnCubeGivesACubeWithItsVertices) {
   // The estimated hidden vertex lies inside the silhouette, near c + sum of edges.
   for (uint32_t i = 0; i < t.tree.cubes().Size(); ++i) {
     const CubeId id(i);
-    if (t.tree.cubes().masked(id) || t.tree.cubes().kind(id) == CubeKind::kTwoFaces) continue;
+    if (t.tree.cubes().masked(id) || Evidence(t.tree.cubes().kind(id)) == 0) continue;
     const Vec2 hidden = t.tree.cubes().geometry(id).v[7];
     EXPECT_LT(Distance(hidden, k.c + k.e[0] + k.e[1] + k.e[2]), 20.0);
   }
@@ -169,7 +169,7 @@ TEST(GestaltTree, TwoFacesGiveAFlapAndNoThreeFaceCube) {
   for (uint32_t i = 0; i < t.tree.cubes().Size(); ++i) {
     const CubeId id(i);
     if (!t.tree.cubes().masked(id)) {
-      EXPECT_EQ(t.tree.cubes().kind(id), CubeKind::kTwoFaces);
+      EXPECT_EQ(Evidence(t.tree.cubes().kind(id)), 0);  // two faces, or a face and a strip
     }
   }
 }
