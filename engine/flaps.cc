@@ -1,8 +1,13 @@
 #include "engine/flaps.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace gestalt {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
 
 FlapId FlapStore::Append(RectangleId a, RectangleId b, const FlapGeometry& geo, double mean_gap,
                          double sig, const RectangleStore& rects) {
@@ -121,6 +126,15 @@ void FlapFormer::OnRectangle(const ClosureStore& closures, const RectangleStore&
     const auto other = [](int a, int b) { return (a + 1) % 4 == b ? (a + 3) % 4 : (a + 1) % 4; };
     geo.outer[0] = {pr[other(i0, i1)], pr[other(i1, i0)]};
     geo.outer[1] = {pq[other(j0, j1)], pq[other(j1, j0)]};
+    // Two faces of one cuboid meet at an angle: at each inner corner the two rectangles'
+    // edges leaving the common edge are not one straight continuation.
+    bool bent = true;
+    for (int k = 0; k < 2 && bent; ++k) {
+      const Vec2 er = geo.outer[0][k] - geo.inner[k], eq = geo.outer[1][k] - geo.inner[k];
+      bent = std::acos(std::clamp(Dot(Normalized(er), Normalized(eq)), -1.0, 1.0)) <=
+             kPi - options_.min_bend;
+    }
+    if (!bent) continue;
     const double sig = std::max(
         0.0, static_cast<double>(rects.sig(r)) + rects.sig(q) - options_.gap_penalty * mean_gap);
     created.push_back(store_.Append(r, q, geo, mean_gap, sig, rects));

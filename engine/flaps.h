@@ -33,6 +33,13 @@ struct FlapOptions {
   // Inner corners further apart than this fraction of the shared edge are not one edge's
   // ends (faces of one cuboid meet; a third of the edge allows for fitted-corner error).
   double max_gap_fraction = 0.34;
+  // Decision: the edges the two faces send off from an end of the common edge must bend by
+  // at least this much (rad) -- two faces of one cuboid meet at an angle; two side-by-side
+  // coplanar panels (floor tiles, the fronts of two boxes in a row) continue each other
+  // straight, within the few degrees of fitted-line noise. 5 deg, from a sweep (0, 3, 5, 10,
+  // 20 deg; docs/RESULTS.md): more also drops front-and-top views from low cameras, where
+  // the two edges are nearly opposite.
+  double min_bend = 0.08726646259971647;  // 5 deg
 };
 
 // Corner layout of a flap: inner[0], inner[1] are the merged ends of the shared edge;

@@ -132,6 +132,31 @@ void RectangleFormer::OnClosure(const LineGrouper& g, const ClosureStore& closur
     for (std::size_t k : order) four.push_back(corners[k]);
     corners.swap(four);
   }
+  if (options_.max_side_angle < kPi / 2) {
+    // Straight sides: every sizeable line between corners j and j + 1 runs along that side.
+    std::size_t first = 0;
+    while (first < closures.size(c) &&
+           !(closures.step(c, static_cast<uint32_t>(first)).junction_type == JunctionType::kL &&
+             closures.step(c, static_cast<uint32_t>(first)).junction == corners[0].id)) {
+      ++first;
+    }
+    const std::size_t n_steps = closures.size(c);
+    int side = -1;
+    for (std::size_t q = 0; q < n_steps; ++q) {
+      const ClosureStep& st = closures.step(c, static_cast<uint32_t>((first + q) % n_steps));
+      if (side < 3 && st.junction_type == JunctionType::kL &&
+          st.junction == corners[static_cast<std::size_t>(side + 1)].id) {
+        ++side;
+      }
+      const Vec2 a = corners[static_cast<std::size_t>(side)].p;
+      const Vec2 b = corners[static_cast<std::size_t>((side + 1) % 4)].p;
+      const LineId l(st.line);
+      if (l.value >= g.lines().Size()) continue;
+      const Vec2 d{g.lines().x2(l) - g.lines().x1(l), g.lines().y2(l) - g.lines().y1(l)};
+      if (Norm(d) < options_.side_line_fraction * Distance(a, b)) continue;
+      if (UndirectedAngle(d, b - a) > options_.max_side_angle) return;
+    }
+  }
   std::array<Vec2, 4> quad;
   std::array<uint32_t, 4> ids;
   for (int k = 0; k < 4; ++k) {

@@ -43,6 +43,12 @@ struct RectangleOptions {
   // below it. The value comes from a sweep on the playground development set (0, 4, 5, 6, 7;
   // docs/RESULTS.md), not from the test sets.
   double min_support = 6.0;
+  // Decision: straight sides. A line of the closure at least side_line_fraction of its side's
+  // length must run within max_side_angle of that side. An elliptical cap or a curved
+  // silhouette approximated by line pieces, closed into four corners, fails; a face's edges
+  // are single straight lines (cut corners are short and exempt).
+  double max_side_angle = 0.17453292519943295;  // 10 deg
+  double side_line_fraction = 0.25;
   // A rectangle whose 4 corners all lie within max(duplicate_min_px, duplicate_fraction *
   // shortest side) of an earlier one's is that face again (found through other pieces or
   // junctions of the same edges) and is not created: the first, found from the most often
