@@ -11,6 +11,12 @@
 
 namespace gestalt {
 
+namespace {
+// Enough growth cycles to allocate the Gestalt stores' first blocks; the warm-up is not about
+// results.
+constexpr int64_t kWarmUpCycles = 2000;
+}  // namespace
+
 struct StreamProcessor::Impl {
   explicit Impl(int threads) : executor(threads) {}
   Executor executor;
@@ -35,6 +41,28 @@ StreamProcessor::StreamProcessor(const StreamOptions& options)
   // now, not inside the first frame's budget.
   cv::Mat tiny(2, 2, CV_8UC3, cv::Scalar::all(0)), tiny_gray;
   (void)ToGray8(tiny, tiny_gray);
+  WarmUp();
+}
+
+void StreamProcessor::WarmUp() {
+  const cv::Size size = options_.warm_up_size;
+  if (size.width <= 0 || size.height <= 0) return;
+  // A frame of that size with some structure (a grid of grey squares), so that every buffer
+  // of the low-level stage and of the Gestalt tree is allocated and touched: the first real
+  // frames of each slot then pay no first-touch page faults inside their budget.
+  cv::Mat gray(size, CV_8UC1, cv::Scalar::all(60));
+  constexpr int kCell = 48;
+  for (int y = kCell / 2; y + kCell / 2 < size.height; y += kCell) {
+    for (int x = kCell / 2; x + kCell / 2 < size.width; x += kCell) {
+      gray(cv::Rect(x, y, kCell / 2, kCell / 2)).setTo(cv::Scalar::all(180));
+    }
+  }
+  for (Frame& f : pool_) {
+    RunLowLevel(ViewOf(gray), options_.low_level, impl_->executor, f.low_level);
+    const LowLevelFrame& ll = f.low_level;
+    f.gestalts.Prepare(ll.lines(), ll.segments(), ll.summary(), options_.gestalts);
+    f.gestalts.Run(Budget::Cycles(kWarmUpCycles));
+  }
 }
 
 StreamProcessor::~StreamProcessor() = default;

@@ -33,6 +33,11 @@ struct StreamOptions {
   // and grouping; not decoding or waiting in the pipeline): grouping gets what the low-level
   // stage left. Cycles bound the grouping alone (reproducible runs). Both may be set.
   Budget budget = Budget::Milliseconds(100);
+  // Before the first frame, every pool slot processes one synthetic frame of this size, so
+  // that buffers are allocated and paged in outside any frame's budget (first-touch costs
+  // about 20 ms at 640 x 480 here). Frames of another size still resize inside their
+  // budget; {0, 0} turns the warm-up off.
+  cv::Size warm_up_size{640, 480};
   Status Validate() const;
 };
 
@@ -65,6 +70,7 @@ class StreamProcessor {
   int pool_size() const { return static_cast<int>(pool_.size()); }
 
  private:
+  void WarmUp();
   void Process(Frame& frame, const LoadFn& load);
   void Group(Frame& frame);
   StreamOptions options_;
