@@ -147,11 +147,16 @@ int RunDetect(const DetectOptions& options) {
     }
     if (!options.quiet) {
       const LineGroupingSummary& g = grouper.summary();
+      const CubeStore& cubes = frame.gestalts.cubes();
+      uint32_t shown = 0;
+      for (uint32_t i = 0; i < cubes.Size(); ++i) shown += cubes.masked(CubeId(i)) ? 0 : 1;
       std::fprintf(stderr,
-                   "[%zu/%zu] %s: %u lines, %u L, %u T, %u collinear; %lld cycles (%s), "
-                   "%.2f ms\n",
-                   done, jobs.size(), job.path.string().c_str(), g.lines, g.l_junctions,
-                   g.t_junctions, g.collinearities, static_cast<long long>(g.cycles),
+                   "[%zu/%zu] %s: %u cube%s; %u lines, %u L, %u T, %u collinear, %u closures, "
+                   "%u rectangles, %u flaps; %lld cycles (%s), %.2f ms\n",
+                   done, jobs.size(), job.path.string().c_str(), shown, shown == 1 ? "" : "s",
+                   g.lines, g.l_junctions, g.t_junctions, g.collinearities,
+                   frame.gestalts.closures().Size(), frame.gestalts.rectangles().Size(),
+                   frame.gestalts.flaps().Size(), static_cast<long long>(g.cycles),
                    StopReasonName(g.stop), frame.total_ms);
     }
   };
