@@ -171,13 +171,14 @@ void ClosureFormer::OnJunction(const LineGrouper& g, JunctionType type, uint32_t
   }
 }
 
-bool ClosureFormer::CrossesPath(const LineGrouper& g, uint32_t node, Vec2 a, Vec2 b,
-                                bool closing) const {
+bool ClosureFormer::Blocked(uint32_t node, Vec2 a, Vec2 b, bool closing, uint32_t line) const {
   // Path vertices from `node` back to the start: each node's entry junction point.
-  Vec2 prev = JunctionPoint(g, label_[node].jtype, label_[node].jid);
+  if ((node >> 1) == line) return true;
+  Vec2 prev{label_[node].x, label_[node].y};
   bool first = true;
   for (uint32_t n = label_[node].prev; n != kNone; n = label_[n].prev) {
-    const Vec2 v = JunctionPoint(g, label_[n].jtype, label_[n].jid);
+    if ((n >> 1) == line) return true;  // a line appears once on a path
+    const Vec2 v{label_[n].x, label_[n].y};
     // The edge ending at `a` is the new edge's neighbour; closing, the last one touches b.
     const bool adjacent = first || (closing && label_[n].prev == kNone);
     if (!adjacent && SegmentsCross(a, b, prev, v)) return true;
@@ -203,7 +204,10 @@ bool ClosureFormer::Search(const LineGrouper& g, JunctionType type, uint32_t id,
   };
   const uint32_t s_node = 2 * s + static_cast<uint32_t>(s_open);
   const uint32_t target = 2 * t + static_cast<uint32_t>(t_end);
-  push(s_node, {0.0, kNone, type, id, orient, 1});
+  // The bound is on the path from the trigger on (counting the trigger's own acc too was
+  // measured worse: playground-seq 0.533 / 0.912 at bound 2, 0.382 / 0.842 at bound 1).
+  push(s_node, {0.0, kNone, type, id, orient, 1, static_cast<float>(trigger_point.x),
+                static_cast<float>(trigger_point.y)});
   while (!heap_.empty()) {
     std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
     const HeapItem top = heap_.back();
@@ -216,8 +220,8 @@ bool ClosureFormer::Search(const LineGrouper& g, JunctionType type, uint32_t id,
     const Label lu = label_[node];
     if (u == t) {
       if (node != target) continue;  // entered t by its trigger end: no way on
-      const Vec2 a = JunctionPoint(g, lu.jtype, lu.jid);
-      if (CrossesPath(g, node, a, trigger_point, true)) continue;
+      const Vec2 a{lu.x, lu.y};
+      if (Blocked(node, a, trigger_point, true, kNone)) continue;
       // Walk back: t ... s, then emit s ... t.
       out.clear();
       for (uint32_t n = node; n != kNone; n = label_[n].prev) {
@@ -246,7 +250,7 @@ bool ClosureFormer::Search(const LineGrouper& g, JunctionType type, uint32_t id,
       return true;
     }
     if (lu.depth >= options_.max_lines) continue;
-    const Vec2 a = JunctionPoint(g, lu.jtype, lu.jid);
+    const Vec2 a{lu.x, lu.y};
     for (uint32_t li = links.head(u, eu); li != LineEndLinks::kNone; li = links.link(li).next) {
       const LineEndLinks::Link& link = links.link(li);
       if (link.type == JunctionType::kT) continue;
@@ -269,19 +273,10 @@ bool ClosureFormer::Search(const LineGrouper& g, JunctionType type, uint32_t id,
       if (stamp_[vnode] == search_ && (done_[vnode] == search_ || label_[vnode].dist <= dist)) {
         continue;
       }
-      // A line may appear once on a path.
-      bool repeat = false;
-      for (uint32_t n = node; n != kNone; n = label_[n].prev) {
-        if ((n >> 1) == v) {
-          repeat = true;
-          break;
-        }
-      }
-      if (repeat) continue;
       const Vec2 b = JunctionPoint(g, link.type, link.junction);
-      if (CrossesPath(g, node, a, b, false)) continue;
-      push(vnode,
-           {dist, node, link.type, link.junction, next, static_cast<uint16_t>(lu.depth + 1)});
+      if (Blocked(node, a, b, false, v)) continue;
+      push(vnode, {dist, node, link.type, link.junction, next, static_cast<uint16_t>(lu.depth + 1),
+                   static_cast<float>(b.x), static_cast<float>(b.y)});
     }
   }
   return false;

@@ -107,11 +107,14 @@ class ClosureFormer {
     uint32_t jid;
     Orient orient;
     uint16_t depth;  // lines on the path so far
+    float x, y;      // the entry junction's point (the path polygon's vertex)
   };
   bool Search(const LineGrouper& g, JunctionType type, uint32_t id, uint32_t s, int s_open,
               uint32_t t, int t_open, Orient orient, std::vector<ClosureStep>& out);
   Vec2 JunctionPoint(const LineGrouper& g, JunctionType type, uint32_t id) const;
-  bool CrossesPath(const LineGrouper& g, uint32_t node, Vec2 a, Vec2 b, bool closing) const;
+  // Does the new polygon edge a -> b cross the path ending at `node` (or, with `line`, does
+  // the path already hold that line)?
+  bool Blocked(uint32_t node, Vec2 a, Vec2 b, bool closing, uint32_t line) const;
   void EnsureNodes(uint32_t nodes);
 
   ClosureOptions options_;
