@@ -208,6 +208,7 @@ bool ClosureFormer::Search(const LineGrouper& g, JunctionType type, uint32_t id,
   // measured worse: playground-seq 0.533 / 0.912 at bound 2, 0.382 / 0.842 at bound 1).
   push(s_node, {0.0, kNone, type, id, orient, 1, static_cast<float>(trigger_point.x),
                 static_cast<float>(trigger_point.y)});
+  int settled = 0;
   while (!heap_.empty()) {
     std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
     const HeapItem top = heap_.back();
@@ -215,6 +216,7 @@ bool ClosureFormer::Search(const LineGrouper& g, JunctionType type, uint32_t id,
     const uint32_t node = top.node;
     if (done_[node] == search_ || top.dist > label_[node].dist) continue;
     done_[node] = search_;
+    if (++settled > options_.max_settled) return false;
     const uint32_t u = node >> 1;
     const int eu = static_cast<int>(node & 1u);
     const Label lu = label_[node];

@@ -48,6 +48,12 @@ struct ClosureOptions {
   // (docs/RESULTS.md): bound 2 gave recall 0.544 / precision 0.809, 1 gave 0.555 / 0.840, 0.5
   // gave 0.512 / 0.901.
   double max_cost = 1.0;
+  // Decision: a search settles at most this many (line, end) nodes. A face's closure is a
+  // short, cheap path found among the first few dozen; a search that settles more is flooding
+  // a dense texture, where junction graphs grow to thousands of nodes. Measured at 50000
+  // cycles (docs/RESULTS.md): no cap, 256, 128, 64 leave playground-seq and playground
+  // unchanged; on clutter they take 50, 44, 35, 26 ms of grouping for 20, 20, 19, 18 cubes.
+  int max_settled = 64;
 };
 
 // One entry of a closure: line i is entered through junction i (between line i-1 and i).
