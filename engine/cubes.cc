@@ -8,12 +8,6 @@ namespace gestalt {
 namespace {
 constexpr uint32_t kNone = 0xFFFFFFFFu;
 
-Vec2 ArmDirection(const LineStore& lines, uint32_t line, int end) {
-  const LineId id(line);
-  const Vec2 p1{lines.x1(id), lines.y1(id)}, p2{lines.x2(id), lines.y2(id)};
-  return Normalized(end == 0 ? p2 - p1 : p1 - p2);
-}
-
 double DirectedAngle(Vec2 a, Vec2 b) {
   return std::acos(std::clamp(Dot(Normalized(a), Normalized(b)), -1.0, 1.0));
 }
@@ -256,12 +250,8 @@ bool CubeFormer::TryClose(const LineGrouper& g, const FlapStore& flaps, Candidat
 
 double CubeFormer::EdgeSupport(Vec2 a, Vec2 b) const {
   if (edges_ == nullptr) return 0;
-  int x0 = static_cast<int>(std::lround(a.x)), y0 = static_cast<int>(std::lround(a.y));
-  const int x1 = static_cast<int>(std::lround(b.x)), y1 = static_cast<int>(std::lround(b.y));
-  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
-  const int sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
-  int err = dx + dy, total = 0, covered = 0;
-  for (;;) {
+  int total = 0, covered = 0;
+  ForEachSegmentPixel(a, b, [&](int x0, int y0) {
     ++total;
     bool hit = false;
     for (int yy = y0 - 1; yy <= y0 + 1 && !hit; ++yy) {
@@ -272,17 +262,7 @@ double CubeFormer::EdgeSupport(Vec2 a, Vec2 b) const {
       }
     }
     covered += hit ? 1 : 0;
-    if (x0 == x1 && y0 == y1) break;
-    const int e2 = 2 * err;
-    if (e2 >= dy) {
-      err += dy;
-      x0 += sx;
-    }
-    if (e2 <= dx) {
-      err += dx;
-      y0 += sy;
-    }
-  }
+  });
   return total > 0 ? static_cast<double>(covered) / total : 0;
 }
 

@@ -4,7 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
+
+#include "engine/ids.h"
+#include "engine/lines.h"
 
 namespace gestalt {
 
@@ -55,6 +59,38 @@ inline std::vector<Vec2> ConvexHull(std::vector<Vec2> p) {
   }
   h.resize(k - 1);
   return h;  // counter-clockwise in (x, y) maths axes = positive shoelace area
+}
+
+// Calls f(x, y) for every pixel of the 8-connected Bresenham segment from round(a) to round(b),
+// both ends included.
+template <typename F>
+void ForEachSegmentPixel(Vec2 a, Vec2 b, F&& f) {
+  int x0 = static_cast<int>(std::lround(a.x)), y0 = static_cast<int>(std::lround(a.y));
+  const int x1 = static_cast<int>(std::lround(b.x)), y1 = static_cast<int>(std::lround(b.y));
+  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
+  const int sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
+  int err = dx + dy;
+  for (;;) {
+    f(x0, y0);
+    if (x0 == x1 && y0 == y1) return;
+    const int e2 = 2 * err;
+    if (e2 >= dy) {
+      err += dy;
+      x0 += sx;
+    }
+    if (e2 <= dx) {
+      err += dx;
+      y0 += sy;
+    }
+  }
+}
+
+// Unit direction of a line from its end `end` (0 START, 1 END) along the line: the direction
+// of an L-junction's arm away from the corner.
+inline Vec2 ArmDirection(const LineStore& lines, uint32_t line, int end) {
+  const LineId id(line);
+  const Vec2 p1{lines.x1(id), lines.y1(id)}, p2{lines.x2(id), lines.y2(id)};
+  return Normalized(end == 0 ? p2 - p1 : p1 - p2);
 }
 
 inline double PolygonArea(const std::vector<Vec2>& p) {

@@ -8,12 +8,6 @@ namespace gestalt {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-// Direction of an L-junction's arm pointing away from the corner.
-Vec2 ArmDirection(const LineStore& lines, uint32_t line, int end) {
-  const LineId id(line);
-  const Vec2 p1{lines.x1(id), lines.y1(id)}, p2{lines.x2(id), lines.y2(id)};
-  return Normalized(end == 0 ? p2 - p1 : p1 - p2);
-}
 }  // namespace
 
 double RectangleParallelity(const std::array<Vec2, 4>& c, double scale_deg) {
@@ -220,30 +214,12 @@ double RectangleFormer::Support(const LineGrouper& g, const ClosureStore& closur
   };
   int mass = 0;
   for (int k = 0; k < 4; ++k) {
-    // Bresenham from corner k to corner k + 1.
-    int x0 = static_cast<int>(std::lround(corners[k].x)),
-        y0 = static_cast<int>(std::lround(corners[k].y));
-    const int x1 = static_cast<int>(std::lround(corners[(k + 1) % 4].x)),
-              y1 = static_cast<int>(std::lround(corners[(k + 1) % 4].y));
-    const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
-    const int sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
-    int err = dx + dy;
-    for (;;) {
-      if (uint32_t* m = at(x0, y0); m != nullptr && *m != outline) {
+    ForEachSegmentPixel(corners[k], corners[(k + 1) % 4], [&](int x, int y) {
+      if (uint32_t* m = at(x, y); m != nullptr && *m != outline) {
         *m = outline;
         ++mass;
       }
-      if (x0 == x1 && y0 == y1) break;
-      const int e2 = 2 * err;
-      if (e2 >= dy) {
-        err += dy;
-        x0 += sx;
-      }
-      if (e2 <= dx) {
-        err += dx;
-        y0 += sy;
-      }
-    }
+    });
   }
   if (mass == 0) return 0;
   const auto xs = g.segments().x();

@@ -5,6 +5,7 @@
 # Helpers every test may use: synthetic images, temporary folders, shared-data lookup.
 add_library(gestalt_test_support STATIC
   support/image_files.cc
+  support/run_program.cc
   support/synthetic_images.cc
   support/shared_data.cc
   support/temp_dir.cc)

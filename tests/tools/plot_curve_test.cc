@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "tests/support/image_files.h"
+#include "tests/support/run_program.h"
 #include "tests/support/shared_data.h"
 #include "tests/support/temp_dir.h"
 
@@ -34,44 +35,12 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using testing::Quote;
+using testing::ReadText;
+using testing::RunProgram;
 using testing::ScopedTempDir;
 using testing::WriteBytes;
-
-std::string Quote(const std::string& arg) {
-  std::string q = "'";
-  for (const char c : arg) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Result {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-// Runs `program args...` through the shell, capturing stdout and stderr in `dir`.
-Result RunProgram(const std::string& program, const std::vector<std::string>& args,
-                  const ScopedTempDir& dir) {
-  std::string cmd = Quote(program);
-  for (const std::string& a : args) cmd.append(" ").append(Quote(a));
-  const fs::path out = dir.File("stdout.txt"), err = dir.File("stderr.txt");
-  cmd.append(" >").append(Quote(out.string()));
-  cmd.append(" 2>").append(Quote(err.string()));
-  cmd.append(" </dev/null");
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = ReadText(out);
-  r.err = ReadText(err);
-  return r;
-}
+using Result = testing::ProgramResult;
 
 // prefix + i + suffix, appended piece by piece: GCC 12 warns falsely (-Wrestrict) on
 // "literal" + std::string.
