@@ -68,6 +68,20 @@ DrawnCube StandardCube(Vec2 c, double scale = 1.0) {
   return {c, {Vec2{2, 92} * scale, Vec2{-104, -28} * scale, Vec2{96, -36} * scale}};
 }
 
+// A drawn cube in CubeGeometry's vertex layout (engine/cubes.h), hidden vertex not yet set.
+CubeGeometry Layout(const DrawnCube& k) {
+  CubeGeometry g;
+  g.v = {k.c,
+         k.c + k.e[0],
+         k.c + k.e[1],
+         k.c + k.e[2],
+         k.c + k.e[0] + k.e[1],
+         k.c + k.e[1] + k.e[2],
+         k.c + k.e[2] + k.e[0],
+         Vec2{}};
+  return g;
+}
+
 double NearestDistance(const std::vector<Vec2>& pts, Vec2 p) {
   double best = 1e300;
   for (const Vec2& q : pts) best = std::min(best, Distance(p, q));
@@ -203,19 +217,7 @@ TEST(GestaltTree, MaskingKeepsTheStrongerOfTwoOverlappingRectangles) {
 
 TEST(GestaltTree, MaskingKeepsTheStrongerOfTwoOverlappingCubes) {
   CubeStore store;
-  const auto geo = [](Vec2 c) {
-    CubeGeometry g;
-    const DrawnCube k = StandardCube(c);
-    g.v = {k.c,
-           k.c + k.e[0],
-           k.c + k.e[1],
-           k.c + k.e[2],
-           k.c + k.e[0] + k.e[1],
-           k.c + k.e[1] + k.e[2],
-           k.c + k.e[2] + k.e[0],
-           Vec2{}};
-    return g;
-  };
+  const auto geo = [](Vec2 c) { return Layout(StandardCube(c)); };
   const uint32_t none = CubeId::kInvalid;
   const CubeId strong =
       store.Append(CubeKind::kThreeFlaps, geo({300, 200}), {0, 1, 2}, none, 0.1, 1.0, 900.0, true);
@@ -232,18 +234,7 @@ TEST(GestaltTree, MaskingKeepsTheStrongerOfTwoOverlappingCubes) {
 
 TEST(GestaltTree, CubeGeometryTestsRejectSkewAndExtremeProportions) {
   CubeOptions o;
-  const auto layout = [](const DrawnCube& k) {
-    CubeGeometry g;
-    g.v = {k.c,
-           k.c + k.e[0],
-           k.c + k.e[1],
-           k.c + k.e[2],
-           k.c + k.e[0] + k.e[1],
-           k.c + k.e[1] + k.e[2],
-           k.c + k.e[2] + k.e[0],
-           Vec2{}};
-    return g;
-  };
+  const auto layout = Layout;
   double par = 0, ratio = 0;
   CubeGeometry good = layout(StandardCube({300, 200}));
   EXPECT_TRUE(CubeFormer::Measure(o, good, par, ratio));
