@@ -82,9 +82,11 @@ struct CubeOptions {
   // near the corner).
   double min_edge_support = 0.6;
   double min_edge_px = 5.0;
-  // Off by default: on playground it gained 3 cubes and lost 2 false ones, on playground-seq
-  // it lost 15 and added 8 (a flap of two obj's faces gets a third face; docs/RESULTS.md).
-  bool edge_closing = false;
+  // On by default since flaps need a bend between their faces (FlapOptions::min_bend): at
+  // 35000 cycles it then kept playground-seq's 237 cubes with 12 instead of 18 false ones
+  // (mean IoU 0.908 -> 0.932) and gave playground 61 instead of 60 with 7 instead of 8.
+  // Before the bend test it cost playground-seq 15 cubes (docs/RESULTS.md).
+  bool edge_closing = true;
 };
 
 enum class CubeKind : uint8_t { kThreeFlaps = 0, kClosedFlap = 1, kTwoFaces = 2 };
