@@ -53,6 +53,21 @@ void GestaltTree::Propagate(const JunctionEvent& e) {
   }
 }
 
+Status GestaltOptions::Validate() const {
+  if (Status s = lines.Validate(); !s.ok()) return s;
+  if (closures.max_paths < 1) return InvalidArgument("closures.max_paths must be >= 1");
+  if (closures.max_settled < 1) return InvalidArgument("closures.max_settled must be >= 1");
+  if (!(closures.max_cost > 0)) return InvalidArgument("closures.max_cost must be > 0");
+  if (!(rectangles.min_support >= 0 && rectangles.min_support <= 10)) {
+    return InvalidArgument("rectangles.min_support must be in [0, 10]");
+  }
+  if (!(rectangles.max_side_angle > 0)) {
+    return InvalidArgument("rectangles.max_side_angle must be > 0");
+  }
+  if (!(flaps.min_bend >= 0)) return InvalidArgument("flaps.min_bend must be >= 0");
+  return Status::Ok();
+}
+
 GestaltCounts GestaltTree::counts() const {
   return {closures().Size(), rectangles().Size(), flaps().Size(), cubes().Size(),
           closures_.searches()};

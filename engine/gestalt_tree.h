@@ -29,7 +29,7 @@ struct GestaltOptions {
   RectangleOptions rectangles;
   FlapOptions flaps;
   CubeOptions cubes;
-  Status Validate() const { return lines.Validate(); }
+  Status Validate() const;
 };
 
 struct GestaltCounts {

@@ -1,7 +1,9 @@
 #include "tools/detect_command.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <string>
 
@@ -65,6 +67,56 @@ Status EnsureDir(const fs::path& dir) {
 
 }  // namespace
 
+namespace {
+struct Setting {
+  const char* name;
+  void (*apply)(StreamOptions&, double);
+};
+// Booleans take 0 or 1.
+constexpr Setting kSettings[] = {
+    {"lines.min_length_px",
+     [](StreamOptions& o, double v) { o.low_level.lines.min_length_px = static_cast<float>(v); }},
+    {"closures.max_paths",
+     [](StreamOptions& o, double v) { o.gestalts.closures.max_paths = static_cast<int>(v); }},
+    {"closures.max_cost", [](StreamOptions& o, double v) { o.gestalts.closures.max_cost = v; }},
+    {"closures.max_settled",
+     [](StreamOptions& o, double v) { o.gestalts.closures.max_settled = static_cast<int>(v); }},
+    {"rectangles.min_support",
+     [](StreamOptions& o, double v) { o.gestalts.rectangles.min_support = v; }},
+    {"rectangles.max_side_angle",
+     [](StreamOptions& o, double v) { o.gestalts.rectangles.max_side_angle = v; }},
+    {"flaps.min_bend", [](StreamOptions& o, double v) { o.gestalts.flaps.min_bend = v; }},
+    {"cubes.edge_closing",
+     [](StreamOptions& o, double v) { o.gestalts.cubes.edge_closing = v != 0; }},
+    {"cubes.two_faces", [](StreamOptions& o, double v) { o.gestalts.cubes.two_faces = v != 0; }},
+};
+}  // namespace
+
+std::vector<std::string> SettingNames() {
+  std::vector<std::string> names;
+  for (const Setting& s : kSettings) names.emplace_back(s.name);
+  return names;
+}
+
+Status ApplySetting(const std::string& setting, StreamOptions& options) {
+  const std::size_t eq = setting.find('=');
+  const std::string name = setting.substr(0, eq);
+  for (const Setting& s : kSettings) {
+    if (name != s.name) continue;
+    const std::string value = eq == std::string::npos ? "" : setting.substr(eq + 1);
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || end == nullptr || *end != '\0' || !std::isfinite(v)) {
+      return InvalidArgument("--set " + name + ": expected a number, got '" + value + "'");
+    }
+    s.apply(options, v);
+    return Status::Ok();
+  }
+  std::string known;
+  for (const Setting& s : kSettings) known.append(known.empty() ? "" : ", ").append(s.name);
+  return InvalidArgument("--set: unknown setting '" + name + "' (known: " + known + ")");
+}
+
 int RunDetect(const DetectOptions& options) {
   for (const auto& dir : {options.out_dir, options.overlay_dir}) {
     if (!dir) continue;
@@ -75,6 +127,12 @@ int RunDetect(const DetectOptions& options) {
   }
   const std::vector<Job> jobs = ExpandInputs(options.inputs);
   StreamOptions stream = options.stream;
+  for (const std::string& setting : options.settings) {
+    if (Status s = ApplySetting(setting, stream); !s.ok()) {
+      std::fprintf(stderr, "gestalt: error: %s\n", s.message().c_str());
+      return 2;
+    }
+  }
   stream.threads = options.threads;
   stream.gestalts.lines.seed = options.seed;
   // A cycle budget alone is reproducible: the clock is then not consulted at all.

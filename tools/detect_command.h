@@ -25,7 +25,16 @@ struct DetectOptions {
   bool quiet = false;  // no per-image progress lines
   ImageLimits limits;
   StreamOptions stream;
+  // "NAME=VALUE" overrides of tuning options (SettingNames()), applied to `stream` in order.
+  std::vector<std::string> settings;
 };
+
+// The names `--set` accepts, e.g. "rectangles.min_support": the thresholds the ablations in
+// docs/RESULTS.md vary, so that every row there is one command line.
+std::vector<std::string> SettingNames();
+
+// Applies one "NAME=VALUE" to `options`; an unknown name or a bad value is an error naming it.
+Status ApplySetting(const std::string& setting, StreamOptions& options);
 
 // Runs the command; returns the process exit status: 0 if every input was processed, 1 if
 // any input failed (each failure is one line on stderr naming the file and the problem).

@@ -23,7 +23,9 @@ int main(int argc, char** argv) {
   cmd->add_option("INPUT", detect.inputs, "Image files or folders of images (not recursive)")
       ->required();
   cmd->add_option("--out", out_dir, "Write DIR/<stem>.json (shared/eval/README.md format)");
-  cmd->add_option("--overlay", overlay_dir, "Write DIR/<stem>.png with the lines drawn");
+  cmd->add_option("--overlay", overlay_dir,
+                  "Write DIR/<stem>.png: four panels (junctions, closures, rectangles and "
+                  "flaps, cubes)");
   cmd->add_option("--threads", detect.threads, "Worker threads; 0 = all cores, 1 = serial")
       ->default_val(0)
       ->check(CLI::Range(0, 1024));
@@ -45,6 +47,11 @@ int main(int argc, char** argv) {
       ->default_val(detect.limits.max_pixels)
       ->check(CLI::PositiveNumber);
   cmd->add_flag("-q,--quiet", detect.quiet, "No progress lines, only errors");
+  std::string names;
+  for (const std::string& n : gestalt::SettingNames())
+    names.append(names.empty() ? "" : ", ").append(n);
+  cmd->add_option("--set", detect.settings,
+                  "NAME=VALUE: override a tuning threshold (repeatable; for ablations): " + names);
 
   try {
     app.parse(argc, argv);

@@ -314,6 +314,27 @@ TEST(GestaltCli, EveryBadInputInOneRunGetsItsOwnLine) {
   EXPECT_TRUE(fs::exists(dir.File("out") / "good2.json"));
 }
 
+TEST(GestaltCli, SetOverridesAThresholdAndRejectsUnknownNamesAndBadValues) {
+  ScopedTempDir dir;
+  WriteImage(dir.File("rect.png"), RectangleImage());
+  const std::string img = dir.File("rect.png").string();
+  EXPECT_EQ(RunGestalt({"detect", "-q", "--budget-cycles", "100", "--set",
+                        "closures.max_settled=16", "--set", "cubes.edge_closing=0", img},
+                       dir)
+                .exit_code,
+            0);
+  const Result unknown = RunGestalt({"detect", "-q", "--set", "nosuch.knob=1", img}, dir);
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.err.find("nosuch.knob"), std::string::npos) << unknown.err;
+  EXPECT_NE(unknown.err.find("rectangles.min_support"), std::string::npos) << unknown.err;
+  const Result bad = RunGestalt({"detect", "-q", "--set", "flaps.min_bend=abc", img}, dir);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("flaps.min_bend"), std::string::npos) << bad.err;
+  const Result range = RunGestalt({"detect", "-q", "--set", "closures.max_paths=0", img}, dir);
+  EXPECT_EQ(range.exit_code, 2);
+  EXPECT_NE(range.err.find("max_paths"), std::string::npos) << range.err;
+}
+
 TEST(GestaltCli, UnusableOutputFolderIsAnError) {
   ScopedTempDir dir;
   MakeGoodInputs(dir);
