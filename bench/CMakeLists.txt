@@ -1,6 +1,8 @@
-# Benchmarks mirroring the library layers (Google Benchmark) and the peer line-detector runner.
-# Run from the build folder, e.g. `bench/kernels_edges_benchmark --benchmark_min_time=0.05`;
-# bench/run_line_comparison.sh scores gestalt against LSD, EDLines and FastLineDetector.
+# Benchmarks mirroring the library layers (Google Benchmark) and the peer line- and
+# ellipse-detector runners. Run from the build folder, e.g.
+# `bench/kernels_edges_benchmark --benchmark_min_time=0.05`; bench/run_line_comparison.sh
+# scores gestalt against LSD, EDLines and FastLineDetector, bench/run_ellipse_comparison.sh
+# scores EDCircles on the ellipse data sets.
 
 # FastLineDetector and EdgeDrawing live in opencv_contrib's ximgproc.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs ximgproc)
@@ -30,6 +32,22 @@ add_executable(peer_lines tools/peer_lines.cc)
 target_link_libraries(peer_lines PRIVATE gestalt::tools_lib CLI11::CLI11 opencv_ximgproc
                                          opencv_imgproc opencv_imgcodecs)
 gestalt_set_warnings(peer_lines)
+
+# The peer ellipse-detector runner (bench/run_ellipse_comparison.sh) and the check of its
+# reading of EDCircles' output, registered with CTest as "bench/peer_ellipses_test".
+add_executable(peer_ellipses tools/peer_ellipses.cc)
+target_link_libraries(peer_ellipses PRIVATE gestalt::tools_lib CLI11::CLI11 opencv_ximgproc
+                                            opencv_imgproc opencv_imgcodecs)
+gestalt_set_warnings(peer_ellipses)
+if(GESTALT_BUILD_TESTS)
+  add_executable(peer_ellipses_test tools/peer_ellipses_test.cc)
+  target_include_directories(peer_ellipses_test PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(peer_ellipses_test PRIVATE opencv_ximgproc opencv_imgproc opencv_core
+                                                   GTest::gtest GTest::gtest_main)
+  gestalt_set_warnings(peer_ellipses_test)
+  add_test(NAME bench/peer_ellipses_test COMMAND peer_ellipses_test)
+  set_tests_properties(bench/peer_ellipses_test PROPERTIES LABELS "bench")
+endif()
 
 # Index vs the reference vote image (tests/support/vote_image.h, header-only).
 gestalt_add_benchmark(engine search_index_benchmark
