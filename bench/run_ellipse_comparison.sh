@@ -23,7 +23,7 @@ repeat="${REPEAT:-3}"
 shared="$root/../shared"
 data="$shared/data"
 evaluator="$shared/eval/evaluate_ellipses.py"
-detectors=(edcircles)
+detectors=(gestalt edcircles)
 
 # One row per data set: name, image folder, ground-truth folder, extra evaluator flags. The
 # synth folders hold the images and their scene JSON (the ground truth) side by side.

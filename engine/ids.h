@@ -21,5 +21,7 @@ struct TypedId {
 
 using SegmentId = TypedId<struct SegmentTag>;
 using LineId = TypedId<struct LineTag>;
+using ArcId = TypedId<struct ArcTag>;
+using EllipseId = TypedId<struct EllipseTag>;
 
 }  // namespace gestalt

@@ -2,11 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <span>
 
 namespace gestalt {
 namespace {
 constexpr float kSqrt2 = 1.41421356f;
+// Reference 2.4 seeds rand() once with 2407771; we seed each chain's own stream from it and
+// the chain's index, so a chain's arcs do not depend on the other chains or the threads.
+constexpr uint64_t kArcSeed = 2407771;
+constexpr double kTwoPi = 6.283185307179586;
+
+double WrapPositive(double a) {
+  a = std::fmod(a, kTwoPi);
+  return a < 0 ? a + kTwoPi : a;
+}
 }  // namespace
 
 Status LowLevelOptions::Validate() const {
@@ -22,6 +32,20 @@ Status LowLevelOptions::Validate() const {
     return InvalidArgument("lines.split_tolerance_px must be > 0");
   if (lines.min_edgels < 2) return InvalidArgument("lines.min_edgels must be >= 2");
   if (!(lines.min_length_px >= 0)) return InvalidArgument("lines.min_length_px must be >= 0");
+  if (!(arcs.tolerance_px > 0)) return InvalidArgument("arcs.tolerance_px must be > 0");
+  if (arcs.min_edgels < 3) return InvalidArgument("arcs.min_edgels must be >= 3");
+  if (arcs.trials < 1) return InvalidArgument("arcs.trials must be >= 1");
+  if (!(arcs.min_sagitta_px >= 0)) return InvalidArgument("arcs.min_sagitta_px must be >= 0");
+  if (!(ellipses.group_tolerance_px > 0))
+    return InvalidArgument("ellipses.group_tolerance_px must be > 0");
+  if (!(ellipses.min_support >= 0 && ellipses.min_support <= 1))
+    return InvalidArgument("ellipses.min_support must be in [0, 1]");
+  if (!(ellipses.min_coverage >= 0 && ellipses.min_coverage <= 1))
+    return InvalidArgument("ellipses.min_coverage must be in [0, 1]");
+  if (!(ellipses.min_link_gap_px > 0 && ellipses.max_link_gap_px >= ellipses.min_link_gap_px))
+    return InvalidArgument("ellipses: need 0 < min_link_gap_px <= max_link_gap_px");
+  if (ellipses.links_per_end < 1) return InvalidArgument("ellipses.links_per_end must be >= 1");
+  if (ellipses.max_group_arcs < 1) return InvalidArgument("ellipses.max_group_arcs must be >= 1");
   return Status::Ok();
 }
 
@@ -40,6 +64,13 @@ void LowLevelFrame::Prepare(int width, int height) {
   keep_.reserve(pixels);
   lines_.Reserve(pixels);
   lines_.Clear();
+  // Arcs own >= 6 edgels each and do not overlap.
+  arc_marks_.reserve(pixels);
+  arcs_.Reserve(pixels / 6 + 1);
+  arcs_.Clear();
+  ellipse_finder_.Reserve(pixels / 6 + 1);
+  ellipses_.Reserve(pixels / 6 + 1, pixels / 6 + 1);
+  ellipses_.Clear();
   summary_ = LowLevelSummary{};
   summary_.width = width;
   summary_.height = height;
@@ -73,6 +104,7 @@ void LowLevelFrame::LinkEdges(const LowLevelOptions& options) {
   summary_.p_ee =
       summary_.segments == 0 ? 0.0 : 1.0 - static_cast<double>(summary_.segments) / summary_.edgels;
   breaks_.resize(summary_.edgels);
+  arc_marks_.assign(summary_.edgels, 0);
 }
 
 int LowLevelFrame::ChainChunkCount() const {
@@ -151,6 +183,100 @@ void LowLevelFrame::FinishLines(const LowLevelOptions& options) {
   summary_.lines = lines_.Size();
 }
 
+void LowLevelFrame::CutArcChunk(const LowLevelOptions& options, int chunk) {
+  if (!options.curves) return;
+  const uint32_t begin = static_cast<uint32_t>(chunk) * kChainsPerChunk;
+  const uint32_t end = std::min(segments_.Size(), begin + kChainsPerChunk);
+  std::span<uint8_t> marks(arc_marks_);
+  const uint32_t min_edgels = static_cast<uint32_t>(options.arcs.min_edgels);
+  for (uint32_t s = begin; s < end; ++s) {
+    const SegmentId id(s);
+    if (segments_.EdgelCount(id) < min_edgels) continue;
+    const uint64_t seed = kArcSeed * 0x9E3779B97F4A7C15ull + s;
+    CutArcs(segments_.x(id), segments_.y(id), options.arcs, seed,
+            marks.subspan(segments_.Begin(id), segments_.EdgelCount(id)));
+  }
+}
+
+void LowLevelFrame::CollectArcs(const LowLevelOptions& options) {
+  arcs_.Clear();
+  if (!options.curves) return;
+  for (uint32_t s = 0; s < segments_.Size(); ++s) {
+    const SegmentId id(s);
+    uint32_t first = 0;
+    for (uint32_t i = segments_.Begin(id); i < segments_.End(id); ++i) {
+      if (arc_marks_[i] & kArcFirst) first = i;
+      if (arc_marks_[i] & kArcLast) arcs_.Append(id, first, i);
+    }
+  }
+  summary_.arcs = arcs_.Size();
+}
+
+int LowLevelFrame::ArcChunkCount() const {
+  return (static_cast<int>(arcs_.Size()) + kArcsPerChunk - 1) / kArcsPerChunk;
+}
+
+void LowLevelFrame::FitArcChunk(int chunk) {
+  const uint32_t begin = static_cast<uint32_t>(chunk) * kArcsPerChunk;
+  const uint32_t end = std::min(arcs_.Size(), begin + kArcsPerChunk);
+  const auto xs = segments_.x();
+  const auto ys = segments_.y();
+  const MomentFrame frame{0.5 * width_, 0.5 * height_,
+                          2.0 / std::max(1, std::max(width_, height_))};
+  const double log_pee = summary_.p_ee > 0 ? std::log(summary_.p_ee) : -1.0;
+  for (uint32_t a = begin; a < end; ++a) {
+    const ArcId id(a);
+    const uint32_t first = arcs_.first_edgel(id), n = arcs_.edgel_count(id);
+    const uint32_t last = first + n - 1, mid = first + (n - 1) / 2;
+    Circle c;
+    if (!FitCircleKasa(xs.subspan(first, n), ys.subspan(first, n), c)) {
+      // Collinear within rounding: cannot happen for an arc that passed the sagitta test.
+      c = {xs[mid], ys[mid], 1e5};
+    }
+    ArcGeometry g;
+    g.cx = static_cast<float>(c.cx);
+    g.cy = static_cast<float>(c.cy);
+    g.r = static_cast<float>(c.r);
+    const double t_first = std::atan2(ys[first] - c.cy, xs[first] - c.cx);
+    const double t_mid = std::atan2(ys[mid] - c.cy, xs[mid] - c.cx);
+    const double t_last = std::atan2(ys[last] - c.cy, xs[last] - c.cx);
+    // Edgel order runs with increasing angle when first -> middle turns positively (the
+    // middle edgel is at most about half the arc, < pi, from the first).
+    g.reversed = WrapPositive(t_mid - t_first) > std::numbers::pi;
+    const uint32_t s = g.reversed ? last : first, e = g.reversed ? first : last;
+    const double ts = g.reversed ? t_last : t_first, te = g.reversed ? t_first : t_last;
+    g.start_angle = static_cast<float>(WrapPositive(ts));
+    g.span =
+        static_cast<float>(std::min(kTwoPi, WrapPositive(t_mid - ts) + WrapPositive(te - t_mid)));
+    g.sx = xs[s];
+    g.sy = ys[s];
+    g.ex = xs[e];
+    g.ey = ys[e];
+    g.stx = static_cast<float>(-std::sin(ts));
+    g.sty = static_cast<float>(std::cos(ts));
+    g.etx = static_cast<float>(-std::sin(te));
+    g.ety = static_cast<float>(std::cos(te));
+    ConicMoments m;
+    for (uint32_t i = first; i <= last; ++i) m.Add(frame, xs[i], ys[i]);
+    // Reference 2.4: sig = -N ln(p_ee), as for lines.
+    arcs_.Set(id, g, m, static_cast<float>(-static_cast<double>(n) * log_pee));
+  }
+}
+
+void LowLevelFrame::FindEllipses(const LowLevelOptions& options) {
+  ellipses_.Clear();
+  if (options.curves) {
+    ellipse_finder_.Run(segments_, arcs_, edge_map(), options.ellipses, ellipses_);
+  }
+  summary_.ellipses = ellipse_finder_.summary();
+  if (!options.curves) summary_.ellipses = EllipseSummary{};
+}
+
+EdgeMapView LowLevelFrame::edge_map() const {
+  return {width_, height_, edge_scratch_.state.data(), edge_scratch_.gx.data(),
+          edge_scratch_.gy.data()};
+}
+
 void RunLowLevelSerial(ImageView<const uint8_t> gray, const LowLevelOptions& options,
                        LowLevelFrame& frame) {
   frame.Prepare(gray.width, gray.height);
@@ -162,6 +288,10 @@ void RunLowLevelSerial(ImageView<const uint8_t> gray, const LowLevelOptions& opt
   frame.CollectPieces(options);
   for (int c = 0; c < frame.LineChunkCount(); ++c) frame.FitLineChunk(c);
   frame.FinishLines(options);
+  for (int c = 0; c < frame.ChainChunkCount(); ++c) frame.CutArcChunk(options, c);
+  frame.CollectArcs(options);
+  for (int c = 0; c < frame.ArcChunkCount(); ++c) frame.FitArcChunk(c);
+  frame.FindEllipses(options);
 }
 
 }  // namespace gestalt

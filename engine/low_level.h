@@ -1,4 +1,5 @@
-// The low-level stage of one frame: image -> edges -> edge segments -> lines.
+// The low-level stage of one frame: image -> edges -> edge segments -> lines, and beside the
+// lines, edge segments -> arcs -> convex arc groups -> ellipses.
 //
 // LowLevelFrame holds every buffer the stage needs for one image size (reserved once by
 // Prepare(); a second frame of the same size allocates nothing). The stage is cut into phases;
@@ -12,9 +13,12 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/arcs.h"
+#include "engine/ellipses.h"
 #include "engine/lines.h"
 #include "engine/segments.h"
 #include "engine/status.h"
+#include "kernels/arcs.h"
 #include "kernels/edges.h"
 #include "kernels/image_view.h"
 #include "kernels/lines.h"
@@ -24,6 +28,10 @@ namespace gestalt {
 struct LowLevelOptions {
   EdgeOptions edges;
   LineFitOptions lines;
+  ArcFitOptions arcs;
+  EllipseOptions ellipses;
+  // Turns arcs and ellipses off (a line-only run, e.g. the line-detector comparison).
+  bool curves = true;
   Status Validate() const;
 };
 
@@ -35,6 +43,8 @@ struct LowLevelSummary {
   uint32_t edgels = 0;              // edgels in segments
   uint32_t segments = 0;
   uint32_t lines = 0;
+  uint32_t arcs = 0;
+  EllipseSummary ellipses;
   // Reference 2.1: p_e = edgels / image area; p_ee = 1 - 1 / mean segment length (the chance
   // that the next pixel along a curve is again an edgel). Used by significance formulas.
   double p_e = 0;
@@ -45,6 +55,7 @@ struct LowLevelSummary {
 inline constexpr int kBandRows = 32;
 inline constexpr int kChainsPerChunk = 128;
 inline constexpr int kLinesPerChunk = 256;
+inline constexpr int kArcsPerChunk = 256;
 
 class LowLevelFrame {
  public:
@@ -63,9 +74,20 @@ class LowLevelFrame {
   int LineChunkCount() const;
   void FitLineChunk(int chunk);
   void FinishLines(const LowLevelOptions& options);
+  // The curve branch, independent of the line phases after LinkEdges() (the two may run
+  // concurrently): arc chunks are chain chunks; fit chunks: [0, ArcChunkCount()), valid after
+  // CollectArcs().
+  void CutArcChunk(const LowLevelOptions& options, int chunk);
+  void CollectArcs(const LowLevelOptions& options);
+  int ArcChunkCount() const;
+  void FitArcChunk(int chunk);
+  void FindEllipses(const LowLevelOptions& options);
 
   const EdgeSegmentStore& segments() const { return segments_; }
   const LineStore& lines() const { return lines_; }
+  const ArcStore& arcs() const { return arcs_; }
+  const EllipseStore& ellipses() const { return ellipses_; }
+  EdgeMapView edge_map() const;
   const LowLevelSummary& summary() const { return summary_; }
 
  private:
@@ -78,6 +100,10 @@ class LowLevelFrame {
   std::vector<uint8_t> breaks_;  // per edgel: split marks (kernels/lines.h)
   std::vector<uint8_t> keep_;    // per line candidate
   LineStore lines_;
+  std::vector<uint8_t> arc_marks_;  // per edgel: kArcFirst / kArcLast (kernels/arcs.h)
+  ArcStore arcs_;
+  EllipseFinder ellipse_finder_;
+  EllipseStore ellipses_;
   LowLevelSummary summary_;
 };
 

@@ -55,51 +55,14 @@ bool ConicToEllipse(const std::array<double, 6>& conic, Ellipse& out) {
   return true;
 }
 
-bool FitEllipseDirect(std::span<const float> xs, std::span<const float> ys, Ellipse& out) {
-  GESTALT_CHECK(xs.size() == ys.size());
-  const std::size_t n = xs.size();
-  if (n < 5) return false;
+namespace {
 
-  // Conditioning (Halir & Flusser, section 4 remarks on scaling): the monomials up to x^2 of
-  // pixel coordinates span many orders of magnitude, so fit in coordinates with zero mean and
-  // unit RMS distance from the mean. A similarity transform maps ellipses to ellipses, so the
-  // fitted ellipse is mapped back geometrically (centre shifted and scaled, axes scaled,
-  // angle unchanged), which is the de-normalised conic's ellipse without re-expanding it.
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    mx += xs[i];
-    my += ys[i];
-  }
-  const double inv_n = 1.0 / static_cast<double>(n);
-  mx *= inv_n;
-  my *= inv_n;
-  double r2 = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = xs[i] - mx, dy = ys[i] - my;
-    r2 += dx * dx + dy * dy;
-  }
-  if (!(r2 > 0) || !std::isfinite(r2)) return false;  // coincident points (or not finite)
-  const double scale = std::sqrt(r2 * inv_n);
-  const double inv_scale = 1.0 / scale;
-
-  // Scatter blocks (Halir & Flusser, section 3): with D1 = [x^2 xy y^2] and D2 = [x y 1],
-  // S1 = D1^T D1, S2 = D1^T D2, S3 = D2^T D2. Only the upper triangles of S1 and S3 are
-  // accumulated; they are symmetric.
-  Eigen::Matrix3d s1 = Eigen::Matrix3d::Zero();
-  Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
-  Eigen::Matrix3d s3 = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double x = (xs[i] - mx) * inv_scale;
-    const double y = (ys[i] - my) * inv_scale;
-    const Eigen::Vector3d d1(x * x, x * y, y * y);
-    const Eigen::Vector3d d2(x, y, 1.0);
-    s1.triangularView<Eigen::Upper>() += d1 * d1.transpose();
-    s2 += d1 * d2.transpose();
-    s3.triangularView<Eigen::Upper>() += d2 * d2.transpose();
-  }
-  s1.triangularView<Eigen::StrictlyLower>() = s1.transpose();
-  s3.triangularView<Eigen::StrictlyLower>() = s3.transpose();
-
+// The reduced eigenproblem of Halir & Flusser on the scatter blocks of centred points with
+// unit RMS radius (n points, mean (mx, my), scale `scale` in pixels); the ellipse is mapped
+// back to pixels.
+bool SolveScatter(const Eigen::Matrix3d& s1, const Eigen::Matrix3d& s2, const Eigen::Matrix3d& s3,
+                  double n, double mx, double my, double scale, Ellipse& out) {
+  const double inv_n = 1.0 / n;
   // Collinear points make S3 singular (x, y and 1 linearly dependent). In centred, unit-RMS
   // coordinates its top-left block over n is the covariance, with trace 1.
   const double cov_det = (s3(0, 0) * s3(1, 1) - s3(0, 1) * s3(0, 1)) * inv_n * inv_n;
@@ -152,6 +115,103 @@ bool FitEllipseDirect(std::span<const float> xs, std::span<const float> ys, Elli
   e.angle = unit.angle;
   out = e;
   return true;
+}
+
+}  // namespace
+
+bool FitEllipseDirect(std::span<const float> xs, std::span<const float> ys, Ellipse& out) {
+  GESTALT_CHECK(xs.size() == ys.size());
+  const std::size_t n = xs.size();
+  if (n < 5) return false;
+
+  // Conditioning (Halir & Flusser, section 4 remarks on scaling): the monomials up to x^2 of
+  // pixel coordinates span many orders of magnitude, so fit in coordinates with zero mean and
+  // unit RMS distance from the mean. A similarity transform maps ellipses to ellipses, so the
+  // fitted ellipse is mapped back geometrically (centre shifted and scaled, axes scaled,
+  // angle unchanged), which is the de-normalised conic's ellipse without re-expanding it.
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    mx += xs[i];
+    my += ys[i];
+  }
+  const double inv_n = 1.0 / static_cast<double>(n);
+  mx *= inv_n;
+  my *= inv_n;
+  double r2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = xs[i] - mx, dy = ys[i] - my;
+    r2 += dx * dx + dy * dy;
+  }
+  if (!(r2 > 0) || !std::isfinite(r2)) return false;  // coincident points (or not finite)
+  const double scale = std::sqrt(r2 * inv_n);
+  const double inv_scale = 1.0 / scale;
+
+  // Scatter blocks (Halir & Flusser, section 3): with D1 = [x^2 xy y^2] and D2 = [x y 1],
+  // S1 = D1^T D1, S2 = D1^T D2, S3 = D2^T D2. Only the upper triangles of S1 and S3 are
+  // accumulated; they are symmetric.
+  Eigen::Matrix3d s1 = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d s3 = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = (xs[i] - mx) * inv_scale;
+    const double y = (ys[i] - my) * inv_scale;
+    const Eigen::Vector3d d1(x * x, x * y, y * y);
+    const Eigen::Vector3d d2(x, y, 1.0);
+    s1.triangularView<Eigen::Upper>() += d1 * d1.transpose();
+    s2 += d1 * d2.transpose();
+    s3.triangularView<Eigen::Upper>() += d2 * d2.transpose();
+  }
+  s1.triangularView<Eigen::StrictlyLower>() = s1.transpose();
+  s3.triangularView<Eigen::StrictlyLower>() = s3.transpose();
+
+  return SolveScatter(s1, s2, s3, static_cast<double>(n), mx, my, scale, out);
+}
+
+void ConicMoments::Add(const MomentFrame& frame, double px, double py) {
+  const double x = (px - frame.origin_x) * frame.inv_scale;
+  const double y = (py - frame.origin_y) * frame.inv_scale;
+  double xp[5] = {1, x, x * x, x * x * x, x * x * x * x};
+  double yp[5] = {1, y, y * y, y * y * y, y * y * y * y};
+  for (int d = 0; d <= 4; ++d) {
+    for (int q = 0; q <= d; ++q) m[static_cast<std::size_t>(Index(d - q, q))] += xp[d - q] * yp[q];
+  }
+}
+
+bool FitEllipseMoments(const ConicMoments& moments, const MomentFrame& frame, Ellipse& out) {
+  const double n = moments.count();
+  if (!(n >= 5) || !(frame.inv_scale > 0)) return false;
+  const auto raw = [&](int p, int q) {
+    return moments.m[static_cast<std::size_t>(ConicMoments::Index(p, q))];
+  };
+  const double ax = raw(1, 0) / n, ay = raw(0, 1) / n;  // mean, frame coordinates
+  // Centred moments by the binomial expansion of (x - ax)^p (y - ay)^q.
+  static constexpr double kBinom[5][5] = {
+      {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
+  double pax[5] = {1, -ax, ax * ax, -ax * ax * ax, ax * ax * ax * ax};
+  double pay[5] = {1, -ay, ay * ay, -ay * ay * ay, ay * ay * ay * ay};
+  double mu[5][5] = {};
+  for (int p = 0; p <= 4; ++p) {
+    for (int q = 0; p + q <= 4; ++q) {
+      double sum = 0;
+      for (int i = 0; i <= p; ++i) {
+        for (int j = 0; j <= q; ++j)
+          sum += kBinom[p][i] * kBinom[q][j] * pax[p - i] * pay[q - j] * raw(i, j);
+      }
+      mu[p][q] = sum;
+    }
+  }
+  const double r2 = (mu[2][0] + mu[0][2]) / n;
+  if (!(r2 > 0) || !std::isfinite(r2)) return false;
+  const double unit = 1.0 / std::sqrt(r2);  // frame units -> unit RMS radius
+  double us[5] = {1, unit, unit * unit, unit * unit * unit, unit * unit * unit * unit};
+  const auto c = [&](int p, int q) { return mu[p][q] * us[p + q]; };
+  Eigen::Matrix3d s1, s2, s3;
+  s1 << c(4, 0), c(3, 1), c(2, 2), c(3, 1), c(2, 2), c(1, 3), c(2, 2), c(1, 3), c(0, 4);
+  s2 << c(3, 0), c(2, 1), c(2, 0), c(2, 1), c(1, 2), c(1, 1), c(1, 2), c(0, 3), c(0, 2);
+  s3 << c(2, 0), c(1, 1), c(1, 0), c(1, 1), c(0, 2), c(0, 1), c(1, 0), c(0, 1), c(0, 0);
+  const double to_px = 1.0 / frame.inv_scale;
+  return SolveScatter(s1, s2, s3, n, frame.origin_x + ax * to_px, frame.origin_y + ay * to_px,
+                      to_px / unit, out);
 }
 
 }  // namespace gestalt

@@ -20,6 +20,7 @@ enum EdgelState : uint8_t {
   kVisited = 4,  // taken by a chain
 };
 constexpr uint8_t kAvailableMask = 3;
+static_assert(kVisited == kEdgePixelState);
 
 // tan(22.5 deg) x 1024: splits gradient directions into horizontal, vertical and diagonal
 // sectors for non-maximum suppression (the classical Canny sectors).

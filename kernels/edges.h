@@ -118,6 +118,10 @@ struct EdgelChains {
   std::size_t ChainBegin(std::size_t c) const { return c == 0 ? 0 : chain_end[c - 1]; }
 };
 
+// After LinkEdges(), EdgeScratch::state holds this value exactly at the pixels taken by a
+// chain (every edge pixel; the stages after linking read the edge map through it).
+inline constexpr uint8_t kEdgePixelState = 4;
+
 // Hysteresis and linking: every maximum >= high seeds a chain; the chain follows connected
 // maxima >= low in both directions; maxima connected to a chain but not taken by it start
 // chains of their own (so the set of kept pixels is exactly the hysteresis result).

@@ -8,6 +8,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
 #include <memory>
@@ -37,6 +38,18 @@ class Executor {
         for (int i = r.begin(); i != r.end(); ++i) body(i);
       });
     });
+  }
+
+  // Runs f() and g(), concurrently when threads() > 1 (isolated as For is); returns when both
+  // are done.
+  template <typename F, typename G>
+  void Invoke(const F& f, const G& g) const {
+    if (threads_ == 1) {
+      f();
+      g();
+      return;
+    }
+    tbb::this_task_arena::isolate([&] { tbb::parallel_invoke(f, g); });
   }
 
   // Runs f inside the executor's arena (directly when serial).

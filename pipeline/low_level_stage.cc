@@ -12,10 +12,26 @@ void RunLowLevel(ImageView<const uint8_t> gray, const LowLevelOptions& options,
   executor.For(frame.BandCount(), [&](int b) { frame.GradientBand(gray, b); });
   executor.For(frame.BandCount(), [&](int b) { frame.SuppressBand(options, b); });
   frame.LinkEdges(options);
-  executor.For(frame.ChainChunkCount(), [&](int c) { frame.SplitChainChunk(options, c); });
-  frame.CollectPieces(options);
-  executor.For(frame.LineChunkCount(), [&](int c) { frame.FitLineChunk(c); });
-  frame.FinishLines(options);
+  // Lines and curves share the chains: one loop cuts both (chunk c < chains: lines).
+  const int chains = frame.ChainChunkCount();
+  executor.For(2 * chains, [&](int c) {
+    if (c < chains) {
+      frame.SplitChainChunk(options, c);
+    } else {
+      frame.CutArcChunk(options, c - chains);
+    }
+  });
+  executor.Invoke(
+      [&] {
+        frame.CollectPieces(options);
+        executor.For(frame.LineChunkCount(), [&](int c) { frame.FitLineChunk(c); });
+        frame.FinishLines(options);
+      },
+      [&] {
+        frame.CollectArcs(options);
+        executor.For(frame.ArcChunkCount(), [&](int c) { frame.FitArcChunk(c); });
+        frame.FindEllipses(options);
+      });
 }
 
 }  // namespace gestalt

@@ -93,6 +93,43 @@ constexpr Setting kSettings[] = {
     {"cubes.edge_closing",
      [](StreamOptions& o, double v) { o.gestalts.cubes.edge_closing = v != 0; }},
     {"cubes.two_faces", [](StreamOptions& o, double v) { o.gestalts.cubes.two_faces = v != 0; }},
+    {"arcs.min_sagitta_px",
+     [](StreamOptions& o, double v) { o.low_level.arcs.min_sagitta_px = static_cast<float>(v); }},
+    {"arcs.trials",
+     [](StreamOptions& o, double v) { o.low_level.arcs.trials = static_cast<int>(v); }},
+    {"arcs.tolerance_px",
+     [](StreamOptions& o, double v) { o.low_level.arcs.tolerance_px = static_cast<float>(v); }},
+    {"ellipses.group_tolerance_px",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.group_tolerance_px = static_cast<float>(v);
+     }},
+    {"ellipses.max_link_gap_px",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.max_link_gap_px = static_cast<float>(v);
+     }},
+    {"ellipses.max_link_turn",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.max_link_turn = static_cast<float>(v);
+     }},
+    {"ellipses.min_semi_minor_px",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.min_semi_minor_px = static_cast<float>(v);
+     }},
+    {"ellipses.min_perimeter_px",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.min_perimeter_px = static_cast<float>(v);
+     }},
+    {"ellipses.max_rms_px",
+     [](StreamOptions& o, double v) { o.low_level.ellipses.max_rms_px = static_cast<float>(v); }},
+    {"ellipses.min_coverage",
+     [](StreamOptions& o, double v) { o.low_level.ellipses.min_coverage = static_cast<float>(v); }},
+    {"ellipses.min_support",
+     [](StreamOptions& o, double v) { o.low_level.ellipses.min_support = static_cast<float>(v); }},
+    {"ellipses.support_max_angle",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.support_max_angle = static_cast<float>(v);
+     }},
+    {"curves", [](StreamOptions& o, double v) { o.low_level.curves = v != 0; }},
 };
 }  // namespace
 
@@ -284,9 +321,12 @@ class OverlayOutput {
   Status Write(const Frame& frame, const OverlayLayers& layers, const std::string& stem,
                std::string& warn) {
     if (dir_)
-      return WriteOverlayPanels(*dir_ / (stem + ".png"), frame.image, frame.gestalts, layers);
+      return WriteOverlayPanels(*dir_ / (stem + ".png"), frame.image, frame.gestalts, layers,
+                                &frame.low_level);
     if (!video_path_ || failed_) return Status::Ok();
-    if (Status s = DrawOverlayPanels(frame.image, frame.gestalts, layers, panels_); !s.ok()) {
+    if (Status s =
+            DrawOverlayPanels(frame.image, frame.gestalts, layers, panels_, &frame.low_level);
+        !s.ok()) {
       return s;
     }
     if (!writer_) {
@@ -530,6 +570,7 @@ int RunDetect(const DetectOptions& options) {
       doc["gestalts"]["junctions"] = JunctionsJson(grouper);
       doc["shapes"] = ShapesJson(frame.gestalts);
       AddGestaltsJson(frame.gestalts, doc["gestalts"]);
+      AddCurvesJson(frame.low_level, doc["gestalts"]);
       const GestaltCounts n = frame.gestalts.counts();
       doc["summary"]["gestalts"] = {{"closures", n.closures},
                                     {"rectangles", n.rectangles},

@@ -38,6 +38,11 @@ nlohmann::json SummaryJson(const LowLevelSummary& s) {
           {"edgels", s.edgels},
           {"edge_segments", s.segments},
           {"lines", s.lines},
+          {"arcs", s.arcs},
+          {"arc_junctions", s.ellipses.arc_junctions},
+          {"arc_groups", s.ellipses.groups},
+          {"ellipse_candidates", s.ellipses.candidates},
+          {"ellipses", s.ellipses.ellipses},
           {"threshold_high", s.thresholds.high},
           {"threshold_low", s.thresholds.low},
           {"p_e", s.p_e},
@@ -316,8 +321,53 @@ Status WriteOverlay(const std::filesystem::path& path, const cv::Mat& image,
   return WritePng(path, bgr);
 }
 
+namespace {
+constexpr double kDegrees = 180.0 / 3.14159265358979323846;
+
+void DrawEllipse(cv::Mat& bgr, const Ellipse& e, cv::Scalar colour, int thickness) {
+  // cv::ellipse takes integer-degree angles only through its double overload; fixed point for
+  // the centre and axes.
+  cv::ellipse(bgr, Fixed(e.cx, e.cy),
+              cv::Size(static_cast<int>(std::lround(e.a * (1 << kShift))),
+                       static_cast<int>(std::lround(e.b * (1 << kShift)))),
+              e.angle * kDegrees, 0, 360, colour, thickness, cv::LINE_AA, kShift);
+}
+
+void DrawArcs(cv::Mat& bgr, const ArcStore& arcs) {
+  for (uint32_t i = 0; i < arcs.Size(); ++i) {
+    const ArcGeometry& g = arcs.geometry(ArcId(i));
+    const double r = g.r * (1 << kShift);
+    cv::ellipse(bgr, Fixed(g.cx, g.cy),
+                cv::Size(static_cast<int>(std::lround(r)), static_cast<int>(std::lround(r))), 0,
+                g.start_angle * kDegrees, (g.start_angle + g.span) * kDegrees, Palette(i), 1,
+                cv::LINE_AA, kShift);
+  }
+}
+}  // namespace
+
+void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts) {
+  nlohmann::json arcs = nlohmann::json::array();
+  const ArcStore& as = low_level.arcs();
+  for (uint32_t i = 0; i < as.Size(); ++i) {
+    const ArcGeometry& g = as.geometry(ArcId(i));
+    arcs.push_back({Round2(g.cx), Round2(g.cy), Round2(g.r), Round2(g.start_angle * kDegrees),
+                    Round2(g.span * kDegrees)});
+  }
+  nlohmann::json ellipses = nlohmann::json::array();
+  const EllipseStore& es = low_level.ellipses();
+  for (uint32_t i = 0; i < es.Size(); ++i) {
+    const EllipseId id(i);
+    if (es.masked_by(id).valid()) continue;
+    const Ellipse& e = es.ellipse(id);
+    ellipses.push_back(
+        {Round2(e.cx), Round2(e.cy), Round2(e.a), Round2(e.b), Round2(e.angle * kDegrees)});
+  }
+  gestalts["arcs"] = std::move(arcs);
+  gestalts["ellipses"] = std::move(ellipses);
+}
+
 Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const OverlayLayers& layers,
-                         cv::Mat& all) {
+                         cv::Mat& all, const LowLevelFrame* low_level) {
   const LineGrouper& g = tree.grouper();
   const std::vector<Segment2> lines = SegmentsOf(g.lines());
   cv::Mat first, plain;
@@ -326,7 +376,9 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
       !s.ok()) {
     return s;
   }
-  Label(first, "lines, junctions, search lines");
+  if (low_level != nullptr) DrawArcs(first, low_level->arcs());
+  Label(first, low_level != nullptr ? "lines, junctions, search lines, arcs"
+                                    : "lines, junctions, search lines");
   // Closures: the 60 strongest unmasked (a busy scene has hundreds).
   constexpr std::size_t kMaxClosures = 60;
   cv::Mat closures = plain.clone();
@@ -374,7 +426,18 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
       cv::line(shapes, Fixed(v[1]), Fixed(v[2]), colour, 1, cv::LINE_AA, kShift);
     }
   }
-  Label(shapes, "cubes (" + std::to_string(shown) + "; yellow: 3 faces, blue: 2 faces)");
+  std::string shape_label = "cubes (" + std::to_string(shown) + "; yellow: 3 faces, blue: 2 faces)";
+  if (low_level != nullptr) {
+    const EllipseStore& es = low_level->ellipses();
+    int ellipses = 0;
+    for (uint32_t i = 0; i < es.Size(); ++i) {
+      if (es.masked_by(EllipseId(i)).valid()) continue;
+      DrawEllipse(shapes, es.ellipse(EllipseId(i)), cv::Scalar(255, 0, 255), 2);
+      ++ellipses;
+    }
+    shape_label += ", ellipses (" + std::to_string(ellipses) + ", magenta)";
+  }
+  Label(shapes, shape_label);
   cv::Mat top, bottom;
   cv::hconcat(first, closures, top);
   cv::hconcat(rects, shapes, bottom);
@@ -383,9 +446,10 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
 }
 
 Status WriteOverlayPanels(const std::filesystem::path& path, const cv::Mat& image,
-                          const GestaltTree& tree, const OverlayLayers& layers) {
+                          const GestaltTree& tree, const OverlayLayers& layers,
+                          const LowLevelFrame* low_level) {
   cv::Mat all;
-  if (Status s = DrawOverlayPanels(image, tree, layers, all); !s.ok()) return s;
+  if (Status s = DrawOverlayPanels(image, tree, layers, all, low_level); !s.ok()) return s;
   return WritePng(path, all);
 }
 

@@ -83,10 +83,18 @@ Status DrawBase(const cv::Mat& image, const std::vector<Segment2>& lines,
 // lines as `layers` asks, (2) the unmasked closures, (3) the unmasked rectangles (and the
 // unmasked flaps' shared edges), (4) the detected shapes (unmasked cubes: outline, visible
 // edges, estimated hidden vertex).
+// With `low_level`, panel (1) also shows the arcs and panel (4) the unmasked ellipses.
 Status WriteOverlayPanels(const std::filesystem::path& path, const cv::Mat& image,
-                          const GestaltTree& tree, const OverlayLayers& layers = {});
+                          const GestaltTree& tree, const OverlayLayers& layers = {},
+                          const LowLevelFrame* low_level = nullptr);
 // The same four panels into `panels` (2 x the image's size, 8-bit BGR), e.g. for a video.
 Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const OverlayLayers& layers,
-                         cv::Mat& panels);
+                         cv::Mat& panels, const LowLevelFrame* low_level = nullptr);
+
+// gestalts.arcs as [cx, cy, r, start_deg, span_deg] (the arc runs from start_deg through
+// start_deg + span_deg, angles from +x toward +y) and gestalts.ellipses as the unmasked
+// ellipses [cx, cy, a, b, angle_deg] (a >= b, angle of the a-axis from +x toward +y in
+// [0, 180)), best first.
+void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts);
 
 }  // namespace gestalt

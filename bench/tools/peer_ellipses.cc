@@ -1,9 +1,10 @@
-// peer_ellipses: runs one ellipse detector -- an OpenCV peer now, ours once it exists -- over
+// peer_ellipses: runs one ellipse detector -- ours or an OpenCV peer -- over
 // images and writes one detector-output JSON per image (shared/eval/README.md, ellipses in
 // gestalts.ellipses), so that bench/run_ellipse_comparison.sh can score every detector with
 // shared/eval/evaluate_ellipses.py.
 //
-//   peer_ellipses --detector edcircles --out DIR [--repeat N] IMAGES_OR_DIR...
+//   peer_ellipses --detector {gestalt,edcircles} --out DIR [--repeat N] [--set NAME=VALUE]...
+//                 IMAGES_OR_DIR...
 //
 // The conditions are those of bench/tools/peer_lines.cc: the file is decoded by pipeline
 // ReadImageFile() and turned grey by ToGray8() (cv::COLOR_BGR2GRAY weights), the detector runs
@@ -22,13 +23,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/ximgproc/edge_drawing.hpp>
 #include <string>
 #include <vector>
 
 #include "bench/tools/edcircles_convert.h"
+#include "engine/low_level.h"
 #include "pipeline/image_io.h"
+#include "tools/detect_command.h"
 #include "tools/result_writer.h"
 
 namespace gestalt {
@@ -80,16 +84,73 @@ class EdCirclesDetector final : public EllipseDetector {
   std::vector<cv::Vec6d> raw_;
 };
 
+// Ours: the low-level stage without its line branch (engine/low_level.h phases, one thread),
+// so that the time is edges + arcs + groups + ellipses. curves_ms, in the summary, is the
+// part after edge linking (arcs, groups and ellipses) of the last run.
+class GestaltEllipseDetector final : public EllipseDetector {
+ public:
+  explicit GestaltEllipseDetector(const LowLevelOptions& options) : options_(options) {}
+  void Detect(const cv::Mat& gray) override {
+    const ImageView<const uint8_t> view = ViewOf(gray);
+    frame_.Prepare(view.width, view.height);
+    for (int b = 0; b < frame_.BandCount(); ++b) frame_.GradientBand(view, b);
+    for (int b = 0; b < frame_.BandCount(); ++b) frame_.SuppressBand(options_, b);
+    frame_.LinkEdges(options_);
+    const auto start = std::chrono::steady_clock::now();
+    for (int c = 0; c < frame_.ChainChunkCount(); ++c) frame_.CutArcChunk(options_, c);
+    frame_.CollectArcs(options_);
+    for (int c = 0; c < frame_.ArcChunkCount(); ++c) frame_.FitArcChunk(c);
+    frame_.FindEllipses(options_);
+    curves_ms_ =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  }
+  std::vector<PeerEllipse> Ellipses() const override {
+    std::vector<PeerEllipse> out;
+    const EllipseStore& store = frame_.ellipses();
+    for (uint32_t i = 0; i < store.Size(); ++i) {
+      const EllipseId id(i);
+      if (store.masked_by(id).valid()) continue;
+      const Ellipse& e = store.ellipse(id);
+      out.push_back({e.cx, e.cy, e.a, e.b, e.angle * 180.0 / std::numbers::pi});
+    }
+    return out;
+  }
+  nlohmann::json Summary() const override {
+    const EllipseSummary& s = frame_.summary().ellipses;
+    // Per reported ellipse, in gestalts.ellipses order: [support, coverage, score, arcs, rms].
+    nlohmann::json details = nlohmann::json::array();
+    const EllipseStore& store = frame_.ellipses();
+    for (uint32_t i = 0; i < store.Size(); ++i) {
+      const EllipseId id(i);
+      if (store.masked_by(id).valid()) continue;
+      details.push_back({store.support(id), store.coverage(id), store.score(id),
+                         store.arcs(id).size(), store.rms(id)});
+    }
+    return {{"ellipse_details", std::move(details)},
+            {"arcs", frame_.summary().arcs},
+            {"arc_junctions", s.arc_junctions},
+            {"groups", s.groups},
+            {"candidates", s.candidates},
+            {"ellipses", s.ellipses},
+            {"curves_ms", std::round(curves_ms_ * 1000.0) / 1000.0}};
+  }
+
+ private:
+  LowLevelOptions options_;
+  LowLevelFrame frame_;
+  double curves_ms_ = 0;
+};
+
 // The detector names --detector accepts, in MakeDetector's order.
 const std::vector<std::string>& DetectorNames() {
-  static const std::vector<std::string> names = {"edcircles"};
+  static const std::vector<std::string> names = {"gestalt", "edcircles"};
   return names;
 }
 
-std::unique_ptr<EllipseDetector> MakeDetector(const std::string& name) {
+std::unique_ptr<EllipseDetector> MakeDetector(const std::string& name,
+                                              const LowLevelOptions& options) {
   if (name == "edcircles") return std::make_unique<EdCirclesDetector>();
-  // A "gestalt" backend goes here: an EllipseDetector that runs our ellipse stage on `gray`
-  // and returns its ellipses converted to PeerEllipse; add its name to DetectorNames().
+  if (name == "gestalt") return std::make_unique<GestaltEllipseDetector>(options);
   return nullptr;
 }
 
@@ -146,9 +207,16 @@ nlohmann::json EllipseResultJson(const ResultHeader& header,
 }
 
 int Run(const std::string& detector_name, const fs::path& out_dir, int repeat,
-        const std::vector<std::string>& inputs) {
+        const std::vector<std::string>& inputs, const std::vector<std::string>& settings) {
   cv::setNumThreads(1);
-  std::unique_ptr<EllipseDetector> detector = MakeDetector(detector_name);
+  StreamOptions options;
+  for (const std::string& setting : settings) {
+    if (Status s = ApplySetting(setting, options); !s.ok()) {
+      std::fprintf(stderr, "peer_ellipses: error: %s\n", s.message().c_str());
+      return 2;
+    }
+  }
+  std::unique_ptr<EllipseDetector> detector = MakeDetector(detector_name, options.low_level);
   if (detector == nullptr) {
     std::fprintf(stderr, "peer_ellipses: error: unknown detector %s\n", detector_name.c_str());
     return 2;
@@ -223,7 +291,10 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "Folder for <stem>.json results")->required();
   app.add_option("--repeat", repeat, "Timed runs per image (median; after one warm-up)")
       ->check(CLI::PositiveNumber);
+  std::vector<std::string> settings;
+  app.add_option("--set", settings, "NAME=VALUE: a gestalt tuning option (gestalt detect --set)")
+      ->allow_extra_args(false);
   app.add_option("inputs", inputs, "Image files or folders")->required();
   CLI11_PARSE(app, argc, argv);
-  return gestalt::Run(detector, out_dir, repeat, inputs);
+  return gestalt::Run(detector, out_dir, repeat, inputs, settings);
 }

@@ -1,0 +1,474 @@
+#include "engine/ellipses.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <numbers>
+
+#include "kernels/check.h"
+#include "kernels/edges.h"
+
+namespace gestalt {
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+// Grid cell of the arc start points, px: a few cells cover the largest junction gap.
+constexpr float kCellPx = 32.0f;
+// Angular bins of the coverage measure (2.8 degrees each).
+constexpr int kCoverageBins = 128;
+// Edgels per arc tested against a group's ellipse: first, quarter, middle, 3/4, last.
+constexpr int kSamplesPerArc = 5;
+// Below this gap (px) the chord between two arcs' ends is too short to have a direction.
+constexpr float kMinDirectedGapPx = 2.0f;
+
+// An ellipse prepared for point tests.
+struct EllipseFrame {
+  double cx, cy, c, s, a, b, ia2, ib2;
+  explicit EllipseFrame(const Ellipse& e)
+      : cx(e.cx),
+        cy(e.cy),
+        c(std::cos(e.angle)),
+        s(std::sin(e.angle)),
+        a(e.a),
+        b(e.b),
+        ia2(1.0 / (e.a * e.a)),
+        ib2(1.0 / (e.b * e.b)) {}
+  void Local(double x, double y, double& u, double& v) const {
+    const double dx = x - cx, dy = y - cy;
+    u = c * dx + s * dy;
+    v = -s * dx + c * dy;
+  }
+  // Reference 2.6: the algebraic distance divided by the gradient's norm (first-order
+  // geometric distance). A point at the centre gets b.
+  double Distance(double x, double y) const {
+    double u, v;
+    Local(x, y, u, v);
+    const double f = u * u * ia2 + v * v * ib2 - 1.0;
+    const double g = 2.0 * std::sqrt(u * u * ia2 * ia2 + v * v * ib2 * ib2);
+    return g > 1e-12 ? std::abs(f) / g : b;
+  }
+  // Parametric angle t of the point's direction from the centre, in [0, 2 pi).
+  double Param(double x, double y) const {
+    double u, v;
+    Local(x, y, u, v);
+    double t = std::atan2(v / b, u / a);
+    return t < 0 ? t + kTwoPi : t;
+  }
+};
+
+// Fraction of kCoverageBins bins touched by the parametric intervals of the arcs.
+struct Coverage {
+  uint64_t bits[kCoverageBins / 64] = {};
+  void Mark(double t0, double span) {
+    if (span >= kTwoPi * (1.0 - 1.0 / kCoverageBins)) {
+      for (uint64_t& w : bits) w = ~uint64_t{0};
+      return;
+    }
+    const double bin = kTwoPi / kCoverageBins;
+    const int first = static_cast<int>(t0 / bin);
+    const int count = static_cast<int>(span / bin) + 1;
+    for (int k = 0; k < count; ++k) {
+      const int i = (first + k) % kCoverageBins;
+      bits[i / 64] |= uint64_t{1} << (i % 64);
+    }
+  }
+  float Fraction() const {
+    int n = 0;
+    for (uint64_t w : bits) n += std::popcount(w);
+    return static_cast<float>(n) / kCoverageBins;
+  }
+};
+
+double WrapPositive(double a) {
+  a = std::fmod(a, kTwoPi);
+  return a < 0 ? a + kTwoPi : a;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// EllipseStore
+
+void EllipseStore::Clear() {
+  ellipse_.clear();
+  support_.clear();
+  coverage_.clear();
+  score_.clear();
+  rms_.clear();
+  masked_by_.clear();
+  arc_begin_.assign(1, 0);
+  arcs_.clear();
+}
+
+void EllipseStore::Reserve(std::size_t ellipses, std::size_t arcs) {
+  ellipse_.reserve(ellipses);
+  support_.reserve(ellipses);
+  coverage_.reserve(ellipses);
+  score_.reserve(ellipses);
+  rms_.reserve(ellipses);
+  masked_by_.reserve(ellipses);
+  arc_begin_.reserve(ellipses + 1);
+  arcs_.reserve(arcs);
+}
+
+EllipseId EllipseStore::Append(const Ellipse& e, float support, float coverage, float score,
+                               float rms, std::span<const ArcId> arcs) {
+  const EllipseId id(Size());
+  ellipse_.push_back(e);
+  support_.push_back(support);
+  coverage_.push_back(coverage);
+  score_.push_back(score);
+  rms_.push_back(rms);
+  masked_by_.emplace_back();
+  arcs_.insert(arcs_.end(), arcs.begin(), arcs.end());
+  arc_begin_.push_back(static_cast<uint32_t>(arcs_.size()));
+  return id;
+}
+
+// ---------------------------------------------------------------------------------------------
+// EllipseFinder
+
+void EllipseFinder::Reserve(std::size_t arcs) {
+  links_.reserve(arcs * 8);
+  in_links_.reserve(arcs * 8);
+  out_begin_.reserve(arcs + 1);
+  in_begin_.reserve(arcs + 1);
+  order_.reserve(arcs);
+  explained_.reserve(arcs);
+  owner_.reserve(arcs);
+  cell_arcs_.reserve(arcs);
+  candidates_.reserve(arcs);
+  candidate_arcs_.reserve(arcs * 2);
+  rank_.reserve(arcs);
+  group_.reserve(64);
+}
+
+void EllipseFinder::FindLinks(const ArcStore& arcs, const EdgeMapView& edges,
+                              const EllipseOptions& options) {
+  const uint32_t n = arcs.Size();
+  // Grid of start points, counting sort into CSR.
+  const int gw =
+      std::max(1, static_cast<int>(std::ceil(static_cast<float>(edges.width) / kCellPx)));
+  const int gh =
+      std::max(1, static_cast<int>(std::ceil(static_cast<float>(edges.height) / kCellPx)));
+  const auto cell_of = [&](float x, float y) {
+    const int cx = std::clamp(static_cast<int>(x / kCellPx), 0, gw - 1);
+    const int cy = std::clamp(static_cast<int>(y / kCellPx), 0, gh - 1);
+    return cy * gw + cx;
+  };
+  cell_begin_.assign(static_cast<std::size_t>(gw * gh) + 1, 0);
+  for (uint32_t i = 0; i < n; ++i) {
+    const ArcGeometry& g = arcs.geometry(ArcId(i));
+    ++cell_begin_[static_cast<std::size_t>(cell_of(g.sx, g.sy)) + 1];
+  }
+  for (std::size_t c = 1; c < cell_begin_.size(); ++c) cell_begin_[c] += cell_begin_[c - 1];
+  cell_arcs_.resize(n);
+  {
+    // Fill using the begin offsets as cursors, then restore them.
+    for (uint32_t i = 0; i < n; ++i) {
+      const ArcGeometry& g = arcs.geometry(ArcId(i));
+      cell_arcs_[cell_begin_[static_cast<std::size_t>(cell_of(g.sx, g.sy))]++] = i;
+    }
+    for (std::size_t c = cell_begin_.size() - 1; c > 0; --c) cell_begin_[c] = cell_begin_[c - 1];
+    cell_begin_[0] = 0;
+  }
+
+  const float min_turn = -options.max_link_backturn, max_turn = options.max_link_turn;
+  const float slack = std::sin(options.max_link_backturn);
+  const auto reach = [&](uint32_t i) {
+    const ArcGeometry& g = arcs.geometry(ArcId(i));
+    return std::min(g.r, g.r * g.span);
+  };
+  links_.clear();
+  for (uint32_t a = 0; a < n; ++a) {
+    const ArcGeometry& ga = arcs.geometry(ArcId(a));
+    const float reach_a = reach(a);
+    const float query = std::clamp(std::max(reach_a, options.min_link_gap_px),
+                                   options.min_link_gap_px, options.max_link_gap_px);
+    const int x0 = std::max(0, static_cast<int>((ga.ex - query) / kCellPx));
+    const int x1 = std::min(gw - 1, static_cast<int>((ga.ex + query) / kCellPx));
+    const int y0 = std::max(0, static_cast<int>((ga.ey - query) / kCellPx));
+    const int y1 = std::min(gh - 1, static_cast<int>((ga.ey + query) / kCellPx));
+    for (int cy = y0; cy <= y1; ++cy) {
+      for (int cx = x0; cx <= x1; ++cx) {
+        const std::size_t cell = static_cast<std::size_t>(cy * gw + cx);
+        for (uint32_t k = cell_begin_[cell]; k < cell_begin_[cell + 1]; ++k) {
+          const uint32_t b = cell_arcs_[k];
+          if (b == a) continue;
+          const ArcGeometry& gb = arcs.geometry(ArcId(b));
+          const float range = std::clamp(std::max(reach_a, reach(b)), options.min_link_gap_px,
+                                         options.max_link_gap_px);
+          const float vx = gb.sx - ga.ex, vy = gb.sy - ga.ey;
+          const float gap = std::hypot(vx, vy);
+          if (gap > range) continue;
+          // Turn of the tangent from a's end to b's start, positive in the arcs' own sense.
+          const float turn =
+              std::atan2(ga.etx * gb.sty - ga.ety * gb.stx, ga.etx * gb.stx + ga.ety * gb.sty);
+          if (turn < min_turn || turn > max_turn) continue;
+          if (gap > kMinDirectedGapPx) {
+            const float ux = vx / gap, uy = vy / gap;
+            // b lies ahead of a and a behind b, and the chord turns the same way as the arcs:
+            // from a's tangent toward the chord and from the chord toward b's tangent.
+            if (ga.etx * ux + ga.ety * uy <= 0 || gb.stx * ux + gb.sty * uy <= 0) continue;
+            if (ga.etx * uy - ga.ety * ux < -slack || ux * gb.sty - uy * gb.stx < -slack) continue;
+          }
+          links_.push_back({a, b, gap / range});
+        }
+      }
+    }
+  }
+  // Best first per arc end; keep links_per_end of each arc's outgoing and incoming links.
+  const auto by_from = [](const Link& l, const Link& r) {
+    return l.from != r.from ? l.from < r.from : (l.cost != r.cost ? l.cost < r.cost : l.to < r.to);
+  };
+  std::sort(links_.begin(), links_.end(), by_from);
+  const std::size_t per_end = static_cast<std::size_t>(std::max(1, options.links_per_end));
+  {
+    std::size_t out = 0, run = 0;
+    for (std::size_t i = 0; i < links_.size(); ++i) {
+      run = (i > 0 && links_[i].from == links_[i - 1].from) ? run + 1 : 0;
+      if (run < per_end) links_[out++] = links_[i];
+    }
+    links_.resize(out);
+  }
+  in_links_.assign(links_.begin(), links_.end());
+  std::sort(in_links_.begin(), in_links_.end(), [](const Link& l, const Link& r) {
+    return l.to != r.to ? l.to < r.to : (l.cost != r.cost ? l.cost < r.cost : l.from < r.from);
+  });
+  {
+    std::size_t out = 0, run = 0;
+    for (std::size_t i = 0; i < in_links_.size(); ++i) {
+      run = (i > 0 && in_links_[i].to == in_links_[i - 1].to) ? run + 1 : 0;
+      if (run < per_end) in_links_[out++] = in_links_[i];
+    }
+    in_links_.resize(out);
+  }
+  out_begin_.assign(n + 1, 0);
+  in_begin_.assign(n + 1, 0);
+  for (const Link& l : links_) ++out_begin_[l.from + 1];
+  for (const Link& l : in_links_) ++in_begin_[l.to + 1];
+  for (uint32_t i = 0; i < n; ++i) {
+    out_begin_[i + 1] += out_begin_[i];
+    in_begin_[i + 1] += in_begin_[i];
+  }
+  summary_.arc_junctions = static_cast<uint32_t>(links_.size());
+}
+
+void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
+                        const EdgeMapView& edges, const EllipseOptions& options,
+                        EllipseStore& out) {
+  out.Clear();
+  summary_ = EllipseSummary{};
+  candidates_.clear();
+  candidate_arcs_.clear();
+  const uint32_t n = arcs.Size();
+  if (n == 0) return;
+  FindLinks(arcs, edges, options);
+
+  const auto xs = segments.x();
+  const auto ys = segments.y();
+  const MomentFrame frame{0.5 * edges.width, 0.5 * edges.height,
+                          2.0 / std::max(1, std::max(edges.width, edges.height))};
+  const double max_axis = 2.0 * std::max(edges.width, edges.height);
+  const double tolerance = options.group_tolerance_px;
+
+  // Does every arc of the group lie on `e`, curving toward its centre?
+  const auto arc_on = [&](ArcId a, const EllipseFrame& f) {
+    const uint32_t first = arcs.first_edgel(a), count = arcs.edgel_count(a);
+    for (int k = 0; k < kSamplesPerArc; ++k) {
+      const uint32_t i = first + (count - 1) * static_cast<uint32_t>(k) / (kSamplesPerArc - 1);
+      if (f.Distance(xs[i], ys[i]) > tolerance) return false;
+    }
+    const ArcGeometry& g = arcs.geometry(a);
+    const uint32_t mid = first + (count - 1) / 2;
+    const double mx = xs[mid], my = ys[mid];
+    return (g.cx - mx) * (f.cx - mx) + (g.cy - my) * (f.cy - my) > 0;
+  };
+  const auto fit = [&](const ConicMoments& m, Ellipse& e) {
+    if (!FitEllipseMoments(m, frame, e)) return false;
+    return e.b >= 0.5 * options.min_semi_minor_px && e.a <= max_axis;
+  };
+
+  order_.resize(n);
+  for (uint32_t i = 0; i < n; ++i) order_[i] = i;
+  std::sort(order_.begin(), order_.end(), [&](uint32_t l, uint32_t r) {
+    const uint32_t nl = arcs.edgel_count(ArcId(l)), nr = arcs.edgel_count(ArcId(r));
+    return nl != nr ? nl > nr : l < r;
+  });
+  explained_.assign(n, 0);
+
+  const double cos_max = std::cos(options.support_max_angle);
+  const double cos2_max = cos_max * cos_max;
+  const auto is_supported = [&](double x, double y, double nx, double ny) {
+    for (const double o : {0.0, 1.0, -1.0}) {
+      const int px = static_cast<int>(std::lround(x + o * options.support_tolerance_px * nx));
+      const int py = static_cast<int>(std::lround(y + o * options.support_tolerance_px * ny));
+      if (px < 0 || py < 0 || px >= edges.width || py >= edges.height) continue;
+      const std::size_t p = static_cast<std::size_t>(py) * static_cast<std::size_t>(edges.width) +
+                            static_cast<std::size_t>(px);
+      if (edges.state[p] != kEdgePixelState) continue;
+      const double gx = edges.gx[p], gy = edges.gy[p];
+      const double dot = gx * nx + gy * ny;
+      if (dot * dot >= cos2_max * (gx * gx + gy * gy)) return true;
+    }
+    return false;
+  };
+
+  for (const uint32_t seed : order_) {
+    if (explained_[seed]) continue;
+    ++summary_.groups;
+    // Greedy growth at both ends of the chain group_[0] -> ... -> group_.back().
+    group_.clear();
+    group_.push_back(ArcId(seed));
+    ConicMoments moments = arcs.moments(ArcId(seed));
+    Ellipse current{};
+    bool have_fit = fit(moments, current) && arc_on(ArcId(seed), EllipseFrame(current));
+    bool closed = false;
+    while (!closed && group_.size() < static_cast<std::size_t>(options.max_group_arcs)) {
+      // Candidates from both ends, best link first.
+      struct Option {
+        uint32_t arc;
+        float cost;
+        bool at_head;
+      };
+      Option opts[64];
+      int count = 0;
+      const uint32_t head = group_.back().value, tail = group_.front().value;
+      for (uint32_t k = out_begin_[head]; k < out_begin_[head + 1] && count < 64; ++k) {
+        opts[count++] = {links_[k].to, links_[k].cost, true};
+      }
+      for (uint32_t k = in_begin_[tail]; k < in_begin_[tail + 1] && count < 64; ++k) {
+        opts[count++] = {in_links_[k].from, in_links_[k].cost, false};
+      }
+      std::sort(opts, opts + count, [](const Option& l, const Option& r) {
+        return l.cost != r.cost ? l.cost < r.cost : l.arc < r.arc;
+      });
+      bool grown = false;
+      for (int k = 0; k < count && !grown; ++k) {
+        const uint32_t c = opts[k].arc;
+        if ((opts[k].at_head && c == tail) || (!opts[k].at_head && c == head)) {
+          if (group_.size() > 1 && have_fit) closed = true;  // the chain closes on itself
+          continue;
+        }
+        if (std::find(group_.begin(), group_.end(), ArcId(c)) != group_.end()) continue;
+        ConicMoments trial = moments;
+        trial.Add(arcs.moments(ArcId(c)));
+        Ellipse e;
+        if (!fit(trial, e)) continue;
+        const EllipseFrame f(e);
+        if (!arc_on(ArcId(c), f)) continue;
+        bool all = true;
+        for (const ArcId g : group_) all = all && arc_on(g, f);
+        if (!all) continue;
+        if (opts[k].at_head) {
+          group_.push_back(ArcId(c));
+        } else {
+          group_.insert(group_.begin(), ArcId(c));
+        }
+        moments = trial;
+        current = e;
+        have_fit = true;
+        grown = true;
+      }
+      if (!grown) break;
+    }
+    if (!have_fit) continue;
+
+    // Validation.
+    const Ellipse& e = current;
+    if (e.b < options.min_semi_minor_px || e.b < options.min_axis_ratio * e.a) continue;
+    // Ramanujan's first approximation of the perimeter (reference 2.6 uses it too).
+    const double perimeter =
+        std::numbers::pi * (3.0 * (e.a + e.b) - std::sqrt((3.0 * e.a + e.b) * (e.a + 3.0 * e.b)));
+    if (perimeter < options.min_perimeter_px) continue;
+    const EllipseFrame f(e);
+    Coverage coverage;
+    for (const ArcId a : group_) {
+      const ArcGeometry& g = arcs.geometry(a);
+      const double t0 = f.Param(g.sx, g.sy), t1 = f.Param(g.ex, g.ey);
+      coverage.Mark(t0, g.span >= kTwoPi - 1e-3 ? kTwoPi : WrapPositive(t1 - t0));
+    }
+    const float covered = coverage.Fraction();
+    if (covered < options.min_coverage) continue;
+    // Root mean square distance of the group's edgels from the ellipse.
+    double sum2 = 0;
+    uint32_t count = 0;
+    for (const ArcId a : group_) {
+      for (uint32_t i = arcs.first_edgel(a); i <= arcs.last_edgel(a); ++i) {
+        const double d = f.Distance(xs[i], ys[i]);
+        sum2 += d * d;
+      }
+      count += arcs.edgel_count(a);
+    }
+    const float rms = static_cast<float>(std::sqrt(sum2 / std::max(1u, count)));
+    if (rms > options.max_rms_px) continue;
+    // Support: the perimeter sampled about every pixel of arc length.
+    int samples = 0, supported = 0;
+    for (double t = 0; t < kTwoPi;) {
+      const double ct = std::cos(t), st = std::sin(t);
+      const double x = e.cx + e.a * ct * f.c - e.b * st * f.s;
+      const double y = e.cy + e.a * ct * f.s + e.b * st * f.c;
+      const double lx = ct / e.a, ly = st / e.b;  // normal in the ellipse's frame
+      double nx = lx * f.c - ly * f.s, ny = lx * f.s + ly * f.c;
+      const double norm = std::hypot(nx, ny);
+      nx /= norm;
+      ny /= norm;
+      ++samples;
+      supported += is_supported(x, y, nx, ny) ? 1 : 0;
+      t += 1.0 / std::hypot(e.a * st, e.b * ct);
+    }
+    const float support =
+        samples > 0 ? static_cast<float>(supported) / static_cast<float>(samples) : 0.0f;
+    if (support < options.min_support) continue;
+    const float score = static_cast<float>(supported) * support;
+    candidates_.push_back({e, support, covered, score, rms,
+                           static_cast<uint32_t>(candidate_arcs_.size()),
+                           static_cast<uint32_t>(group_.size())});
+    candidate_arcs_.insert(candidate_arcs_.end(), group_.begin(), group_.end());
+    for (const ArcId a : group_) explained_[a.value] = 1;
+  }
+  summary_.candidates = static_cast<uint32_t>(candidates_.size());
+
+  // Ranking and masking (reference 2.6, with the mask pointing at the better owner).
+  rank_.resize(candidates_.size());
+  for (uint32_t i = 0; i < rank_.size(); ++i) rank_[i] = i;
+  std::sort(rank_.begin(), rank_.end(), [&](uint32_t l, uint32_t r) {
+    return candidates_[l].score != candidates_[r].score
+               ? candidates_[l].score > candidates_[r].score
+               : l < r;
+  });
+  owner_.assign(n, EllipseId::kInvalid);
+  for (const uint32_t c : rank_) {
+    const Candidate& cand = candidates_[c];
+    const std::span<const ArcId> group(candidate_arcs_.data() + cand.arc_begin, cand.arc_count);
+    const EllipseId id =
+        out.Append(cand.e, cand.support, cand.coverage, cand.score, cand.rms, group);
+    EllipseId by;
+    for (const ArcId a : group) {
+      if (owner_[a.value] != EllipseId::kInvalid) {
+        by = EllipseId(owner_[a.value]);
+        break;
+      }
+    }
+    if (!by.valid()) {
+      for (uint32_t k = 0; k < id.value && !by.valid(); ++k) {
+        const EllipseId other(k);
+        if (out.masked_by(other).valid()) continue;
+        const Ellipse& o = out.ellipse(other);
+        const double limit = options.duplicate_fraction * std::min(o.b, cand.e.b);
+        if (std::hypot(o.cx - cand.e.cx, o.cy - cand.e.cy) <= limit &&
+            std::abs(o.a - cand.e.a) <= limit && std::abs(o.b - cand.e.b) <= limit) {
+          by = other;
+        }
+      }
+    }
+    if (by.valid()) {
+      out.set_masked_by(id, by);
+      continue;
+    }
+    ++summary_.ellipses;
+    for (const ArcId a : group) owner_[a.value] = id.value;
+  }
+}
+
+}  // namespace gestalt

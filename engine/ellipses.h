@@ -1,0 +1,146 @@
+// Ellipses from arcs: arc junctions, greedy convex arc groups, direct least-squares ellipse
+// fits, support and angular coverage, ranking and masking. One frame, one thread.
+//
+// Reference: vs3-algorithms.md sections 2.5 (arc junctions END -> START, greedy growth from
+// every arc in rank order, convexity) and 2.6 (fit to all edgels of the group, support within
+// 1 px, masking by shared arcs); Zillich & Matas 2003. We differ, each for a reason given at
+// the option or in ellipses.cc:
+// - junctions are found through a grid of arc start points instead of tangent search lines in
+//   a vote image (the arcs are all known at once, so nothing is gained by growing lines);
+// - a group grows only while the ellipse fitted to all its arcs passes within
+//   group_tolerance_px of sample edgels of every arc: this is the reference's "ELL" criterion,
+//   cheap here because each arc carries the conic moments of its edgels (one 3x3
+//   eigenproblem per tested extension, whatever the edgel count);
+// - support is measured on the edge map, not only on the group's own arcs: the fraction of the
+//   perimeter, sampled every pixel, with an edge pixel within support_tolerance_px whose
+//   gradient is normal to the ellipse;
+// - an ellipse is masked by a better one that shares an arc or that is nearly the same ellipse.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/arcs.h"
+#include "engine/ids.h"
+#include "engine/segments.h"
+#include "kernels/conic_fit.h"
+
+namespace gestalt {
+
+struct EllipseOptions {
+  // Arc junctions. The end of arc a links to the start of arc b when the gap between them is
+  // at most min(radius, arc length) of the longer-reaching arc (the reference's tangent
+  // search-line length), clamped to [min_link_gap_px, max_link_gap_px].
+  float min_link_gap_px = 4.0f;   // two edge pixels missing at a junction of edges
+  float max_link_gap_px = 48.0f;  // bounds the grid search; caps seen at VGA are < 100 px
+  // The tangent turns from a's end to b's start by at least -max_link_backturn (noise on a
+  // nearly straight junction) and at most max_link_turn (radians).
+  float max_link_backturn = 0.35f;  // 20 degrees
+  float max_link_turn = 2.0f;       // a gap across a vertex of a flat ellipse turns up to pi
+  // Junctions kept per arc end, best (smallest gap relative to reach) first.
+  int links_per_end = 4;
+  // Greedy growth: every arc of a group lies within this (px) of the group's ellipse, tested
+  // on five edgels per arc (first, quarter, middle, three quarters, last).
+  float group_tolerance_px = 1.5f;
+  int max_group_arcs = 24;
+  // Validation. Reference 2.6 rejects b <= 2 px (FormArcs::MIN_RADIUS).
+  float min_semi_minor_px = 3.0f;
+  // Smaller ellipses are rejected: below a perimeter of 30 px (a circle of radius 4.8 px) an
+  // ellipse is a handful of 6-edgel arcs, and every blob and corner of texture fits one.
+  float min_perimeter_px = 30.0f;
+  // Flatter ellipses are rejected; the flattest cap we must find has b / a = 0.2.
+  float min_axis_ratio = 0.12f;
+  // Fraction of the ellipse (parametric angle) covered by the group's own arcs. The reference
+  // L0 asks for half (pi); a cap hidden up to half is still to be found.
+  float min_coverage = 0.45f;
+  // Largest root mean square distance (px) of the group's edgels from its ellipse.
+  float max_rms_px = 10.0f;
+  // Fraction of the perimeter with edge support (see above).
+  float min_support = 0.5f;
+  float support_tolerance_px = 1.0f;  // issue 5: "covered by edgels within 1 px"
+  float support_max_angle = 0.4f;     // radians (23 degrees) between gradient and normal
+  // Two ellipses are the same when their centres, semi-major and semi-minor axes all differ
+  // by at most this fraction of the semi-minor axis of the smaller one.
+  float duplicate_fraction = 0.15f;
+};
+
+// Read access to the frame's edge map: edge pixels and their gradient.
+struct EdgeMapView {
+  int width = 0, height = 0;
+  const uint8_t* state = nullptr;  // kernels/edges.h: == kEdgePixelState for an edge pixel
+  const int16_t* gx = nullptr;
+  const int16_t* gy = nullptr;
+};
+
+class EllipseStore {
+ public:
+  void Clear();
+  void Reserve(std::size_t ellipses, std::size_t arcs);
+  EllipseId Append(const Ellipse& e, float support, float coverage, float score, float rms,
+                   std::span<const ArcId> arcs);
+  uint32_t Size() const { return static_cast<uint32_t>(ellipse_.size()); }
+
+  const Ellipse& ellipse(EllipseId e) const { return ellipse_[e.value]; }
+  float support(EllipseId e) const { return support_[e.value]; }
+  float coverage(EllipseId e) const { return coverage_[e.value]; }
+  float score(EllipseId e) const { return score_[e.value]; }
+  // Root mean square distance (px) of the group's edgels from the ellipse.
+  float rms(EllipseId e) const { return rms_[e.value]; }
+  std::span<const ArcId> arcs(EllipseId e) const {
+    return std::span<const ArcId>(arcs_).subspan(arc_begin_[e.value],
+                                                 arc_begin_[e.value + 1] - arc_begin_[e.value]);
+  }
+  // Invalid when the ellipse is reported; else the better ellipse that masks it.
+  EllipseId masked_by(EllipseId e) const { return masked_by_[e.value]; }
+  void set_masked_by(EllipseId e, EllipseId by) { masked_by_[e.value] = by; }
+
+ private:
+  std::vector<Ellipse> ellipse_;
+  std::vector<float> support_, coverage_, score_, rms_;
+  std::vector<EllipseId> masked_by_;
+  std::vector<uint32_t> arc_begin_{0};
+  std::vector<ArcId> arcs_;
+};
+
+struct EllipseSummary {
+  uint32_t arc_junctions = 0;
+  uint32_t groups = 0;      // distinct groups grown (one per seed arc not yet explained)
+  uint32_t candidates = 0;  // fitted and validated ellipses before masking
+  uint32_t ellipses = 0;    // unmasked
+};
+
+// The grouping and ellipse stage. Keeps every buffer between frames (no allocation once the
+// buffers have grown to a frame's counts).
+class EllipseFinder {
+ public:
+  void Reserve(std::size_t arcs);
+  // Ellipses of `arcs` into `out` (ranked best first, masked ones included).
+  void Run(const EdgeSegmentStore& segments, const ArcStore& arcs, const EdgeMapView& edges,
+           const EllipseOptions& options, EllipseStore& out);
+  const EllipseSummary& summary() const { return summary_; }
+
+ private:
+  struct Link {
+    uint32_t from, to;
+    float cost;
+  };
+  void FindLinks(const ArcStore& arcs, const EdgeMapView& edges, const EllipseOptions& options);
+  std::vector<uint32_t> cell_begin_, cell_arcs_;  // grid of arc start points (CSR)
+  std::vector<Link> links_, in_links_;
+  std::vector<uint32_t> out_begin_, in_begin_;  // CSR over links_ (by from) / in_links_ (by to)
+  std::vector<uint32_t> order_;                 // arcs by rank
+  std::vector<uint8_t> explained_;              // per arc: in a validated ellipse
+  std::vector<ArcId> group_;
+  struct Candidate {
+    Ellipse e;
+    float support, coverage, score, rms;
+    uint32_t arc_begin, arc_count;
+  };
+  std::vector<Candidate> candidates_;
+  std::vector<ArcId> candidate_arcs_;
+  std::vector<uint32_t> rank_;
+  std::vector<uint32_t> owner_;  // per arc: the ellipse that owns it in the masking walk
+  EllipseSummary summary_;
+};
+
+}  // namespace gestalt
