@@ -20,6 +20,7 @@ namespace gestalt {
 struct ArcGeometry {
   float cx = 0, cy = 0, r = 0;
   float start_angle = 0, span = 0;  // radians; span in (0, 2 pi]
+  float rms = 0;                    // root mean square distance of the edgels from the circle
   bool reversed = false;
   float sx = 0, sy = 0, ex = 0, ey = 0;      // start and end points (edgels)
   float stx = 0, sty = 0, etx = 0, ety = 0;  // unit tangents at start and end

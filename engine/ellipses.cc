@@ -255,7 +255,7 @@ void EllipseFinder::FindLinks(const ArcStore& arcs, const EdgeMapView& edges,
 }
 
 void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
-                        const EdgeMapView& edges, const EllipseOptions& options,
+                        const EdgeMapView& edges, float noise_px, const EllipseOptions& options,
                         EllipseStore& out) {
   out.Clear();
   summary_ = EllipseSummary{};
@@ -264,6 +264,8 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
   const uint32_t n = arcs.Size();
   if (n == 0) return;
   FindLinks(arcs, edges, options);
+  summary_.noise_px = std::max(options.min_noise_px, noise_px);
+  const float max_rms = options.max_rms_noise * summary_.noise_px;
 
   const auto xs = segments.x();
   const auto ys = segments.y();
@@ -389,7 +391,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
       coverage.Mark(t0, g.span >= kTwoPi - 1e-3 ? kTwoPi : WrapPositive(t1 - t0));
     }
     const float covered = coverage.Fraction();
-    if (covered < options.min_coverage) continue;
+    if (covered < std::min(options.min_coverage, options.min_partial)) continue;
     // Root mean square distance of the group's edgels from the ellipse.
     double sum2 = 0;
     uint32_t count = 0;
@@ -401,7 +403,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
       count += arcs.edgel_count(a);
     }
     const float rms = static_cast<float>(std::sqrt(sum2 / std::max(1u, count)));
-    if (rms > options.max_rms_px) continue;
+    if (rms > max_rms) continue;
     // Support: the perimeter sampled about every pixel of arc length.
     int samples = 0, supported = 0;
     for (double t = 0; t < kTwoPi;) {
@@ -419,7 +421,10 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     }
     const float support =
         samples > 0 ? static_cast<float>(supported) / static_cast<float>(samples) : 0.0f;
-    if (support < options.min_support) continue;
+    const bool whole = support >= options.min_support && covered >= options.min_coverage;
+    const bool partial = support >= options.min_partial && covered >= options.min_partial &&
+                         static_cast<double>(supported) >= options.min_partial_supported_px;
+    if (!whole && !partial) continue;
     const float score = static_cast<float>(supported) * support;
     candidates_.push_back({e, support, covered, score, rms,
                            static_cast<uint32_t>(candidate_arcs_.size()),

@@ -36,27 +36,36 @@ struct EllipseOptions {
   // The tangent turns from a's end to b's start by at least -max_link_backturn (noise on a
   // nearly straight junction) and at most max_link_turn (radians).
   float max_link_backturn = 0.35f;  // 20 degrees
-  float max_link_turn = 2.0f;       // a gap across a vertex of a flat ellipse turns up to pi
+  float max_link_turn = 3.1f;       // a gap across a vertex of a flat ellipse turns up to pi
   // Junctions kept per arc end, best (smallest gap relative to reach) first.
   int links_per_end = 4;
   // Greedy growth: every arc of a group lies within this (px) of the group's ellipse, tested
   // on five edgels per arc (first, quarter, middle, three quarters, last).
   float group_tolerance_px = 1.5f;
   int max_group_arcs = 24;
-  // Validation. Reference 2.6 rejects b <= 2 px (FormArcs::MIN_RADIUS).
-  float min_semi_minor_px = 3.0f;
+  // Validation. Reference 2.6 rejects b <= 2 px (FormArcs::MIN_RADIUS); the flat caps of
+  // standing cylinders seen from a low camera have b down to 1.7 px.
+  float min_semi_minor_px = 1.5f;
   // Smaller ellipses are rejected: below a perimeter of 30 px (a circle of radius 4.8 px) an
   // ellipse is a handful of 6-edgel arcs, and every blob and corner of texture fits one.
   float min_perimeter_px = 30.0f;
   // Flatter ellipses are rejected; the flattest cap we must find has b / a = 0.2.
   float min_axis_ratio = 0.12f;
-  // Fraction of the ellipse (parametric angle) covered by the group's own arcs. The reference
-  // L0 asks for half (pi); a cap hidden up to half is still to be found.
-  float min_coverage = 0.45f;
-  // Largest root mean square distance (px) of the group's edgels from its ellipse.
-  float max_rms_px = 10.0f;
-  // Fraction of the perimeter with edge support (see above).
-  float min_support = 0.5f;
+  // Acceptance. An ellipse needs both its own arcs to cover min_coverage of it (parametric
+  // angle) and edge support (see above) along min_support of its perimeter. Half-hidden
+  // ellipses pass the weaker partial test: coverage and support of at least min_partial, over
+  // at least min_partial_supported_px of perimeter -- a long curve that stays within a pixel
+  // of one ellipse is rarely an accident, a short one often is. Measured on the rendered
+  // sets and the Prasad photos (docs/RESULTS.md, "Ellipses"): true ellipses have a median
+  // support above 0.9, false ones 0.56.
+  float min_coverage = 0.6f;
+  float min_support = 0.75f;
+  float min_partial = 0.45f;
+  float min_partial_supported_px = 100.0f;
+  // Largest root mean square distance of the group's edgels from its ellipse, in units of the
+  // frame's edgel noise (LowLevelSummary::edgel_noise_px), taken as at least min_noise_px.
+  float max_rms_noise = 2.5f;
+  float min_noise_px = 0.05f;
   float support_tolerance_px = 1.0f;  // issue 5: "covered by edgels within 1 px"
   float support_max_angle = 0.4f;     // radians (23 degrees) between gradient and normal
   // Two ellipses are the same when their centres, semi-major and semi-minor axes all differ
@@ -107,6 +116,7 @@ struct EllipseSummary {
   uint32_t groups = 0;      // distinct groups grown (one per seed arc not yet explained)
   uint32_t candidates = 0;  // fitted and validated ellipses before masking
   uint32_t ellipses = 0;    // unmasked
+  float noise_px = 0;       // the edgel noise used (see EllipseOptions::max_rms_noise)
 };
 
 // The grouping and ellipse stage. Keeps every buffer between frames (no allocation once the
@@ -115,8 +125,9 @@ class EllipseFinder {
  public:
   void Reserve(std::size_t arcs);
   // Ellipses of `arcs` into `out` (ranked best first, masked ones included).
+  // `noise_px`: the frame's edgel noise (see EllipseOptions::max_rms_noise).
   void Run(const EdgeSegmentStore& segments, const ArcStore& arcs, const EdgeMapView& edges,
-           const EllipseOptions& options, EllipseStore& out);
+           float noise_px, const EllipseOptions& options, EllipseStore& out);
   const EllipseSummary& summary() const { return summary_; }
 
  private:
@@ -139,7 +150,8 @@ class EllipseFinder {
   std::vector<Candidate> candidates_;
   std::vector<ArcId> candidate_arcs_;
   std::vector<uint32_t> rank_;
-  std::vector<uint32_t> owner_;  // per arc: the ellipse that owns it in the masking walk
+  std::vector<uint32_t> owner_;
+  std::vector<float> noise_scratch_;  // per arc: the ellipse that owns it in the masking walk
   EllipseSummary summary_;
 };
 

@@ -64,6 +64,8 @@ void LowLevelFrame::Prepare(int width, int height) {
   keep_.reserve(pixels);
   lines_.Reserve(pixels);
   lines_.Clear();
+  line_rms_.reserve(pixels);
+  noise_scratch_.reserve(pixels);
   // Arcs own >= 6 edgels each and do not overlap.
   arc_marks_.reserve(pixels);
   arcs_.Reserve(pixels / 6 + 1);
@@ -156,6 +158,7 @@ int LowLevelFrame::LineChunkCount() const {
 }
 
 void LowLevelFrame::FitLineChunk(int chunk) {
+  if (chunk == 0) line_rms_.resize(lines_.Size());
   const uint32_t begin = static_cast<uint32_t>(chunk) * kLinesPerChunk;
   const uint32_t end = std::min(lines_.Size(), begin + kLinesPerChunk);
   const auto xs = segments_.x();
@@ -166,12 +169,25 @@ void LowLevelFrame::FitLineChunk(int chunk) {
     const uint32_t n = lines_.edgel_count(id);
     const FittedLine f = FitLineTls(xs.subspan(first, n), ys.subspan(first, n));
     lines_.SetGeometry(id, f.x1, f.y1, f.x2, f.y2);
+    line_rms_[l] = n >= kNoiseLineEdgels ? f.rms : -1.0f;
   }
 }
 
 void LowLevelFrame::FinishLines(const LowLevelOptions& options) {
   // Reference 2.3: sig = -N ln(p_ee), proportional to the number of edgels N.
   const double log_pee = summary_.p_ee > 0 ? std::log(summary_.p_ee) : -1.0;
+  // The frame's edgel noise: the median RMS distance of long lines' edgels from their lines.
+  noise_scratch_.clear();
+  for (const float r : line_rms_) {
+    if (r >= 0) noise_scratch_.push_back(r);
+  }
+  summary_.edgel_noise_px = 0;
+  if (!noise_scratch_.empty()) {
+    const auto mid =
+        noise_scratch_.begin() + static_cast<std::ptrdiff_t>(noise_scratch_.size() / 2);
+    std::nth_element(noise_scratch_.begin(), mid, noise_scratch_.end());
+    summary_.edgel_noise_px = *mid;
+  }
   keep_.resize(lines_.Size());
   for (uint32_t l = 0; l < lines_.Size(); ++l) {
     const LineId id(l);
@@ -257,7 +273,13 @@ void LowLevelFrame::FitArcChunk(int chunk) {
     g.etx = static_cast<float>(-std::sin(te));
     g.ety = static_cast<float>(std::cos(te));
     ConicMoments m;
-    for (uint32_t i = first; i <= last; ++i) m.Add(frame, xs[i], ys[i]);
+    double sum2 = 0;
+    for (uint32_t i = first; i <= last; ++i) {
+      m.Add(frame, xs[i], ys[i]);
+      const double d = std::hypot(xs[i] - c.cx, ys[i] - c.cy) - c.r;
+      sum2 += d * d;
+    }
+    g.rms = static_cast<float>(std::sqrt(sum2 / n));
     // Reference 2.4: sig = -N ln(p_ee), as for lines.
     arcs_.Set(id, g, m, static_cast<float>(-static_cast<double>(n) * log_pee));
   }
@@ -266,7 +288,8 @@ void LowLevelFrame::FitArcChunk(int chunk) {
 void LowLevelFrame::FindEllipses(const LowLevelOptions& options) {
   ellipses_.Clear();
   if (options.curves) {
-    ellipse_finder_.Run(segments_, arcs_, edge_map(), options.ellipses, ellipses_);
+    ellipse_finder_.Run(segments_, arcs_, edge_map(), summary_.edgel_noise_px, options.ellipses,
+                        ellipses_);
   }
   summary_.ellipses = ellipse_finder_.summary();
   if (!options.curves) summary_.ellipses = EllipseSummary{};

@@ -44,6 +44,9 @@ struct LowLevelSummary {
   uint32_t segments = 0;
   uint32_t lines = 0;
   uint32_t arcs = 0;
+  // Median RMS distance (px) of the edgels of lines with >= kNoiseLineEdgels edgels from
+  // their lines: the frame's edgel noise, which scales the ellipses' fit test.
+  float edgel_noise_px = 0;
   EllipseSummary ellipses;
   // Reference 2.1: p_e = edgels / image area; p_ee = 1 - 1 / mean segment length (the chance
   // that the next pixel along a curve is again an edgel). Used by significance formulas.
@@ -56,6 +59,9 @@ inline constexpr int kBandRows = 32;
 inline constexpr int kChainsPerChunk = 128;
 inline constexpr int kLinesPerChunk = 256;
 inline constexpr int kArcsPerChunk = 256;
+// Lines this long (edgels) are long enough for their fit residual to measure noise, not the
+// corners and bends the splitter leaves within its tolerance at the ends of short pieces.
+inline constexpr uint32_t kNoiseLineEdgels = 20;
 
 class LowLevelFrame {
  public:
@@ -75,8 +81,8 @@ class LowLevelFrame {
   void FitLineChunk(int chunk);
   void FinishLines(const LowLevelOptions& options);
   // The curve branch, independent of the line phases after LinkEdges() (the two may run
-  // concurrently): arc chunks are chain chunks; fit chunks: [0, ArcChunkCount()), valid after
-  // CollectArcs().
+  // concurrently) up to FindEllipses(), which reads the edgel noise of FinishLines(): arc
+  // chunks are chain chunks; fit chunks: [0, ArcChunkCount()), valid after CollectArcs().
   void CutArcChunk(const LowLevelOptions& options, int chunk);
   void CollectArcs(const LowLevelOptions& options);
   int ArcChunkCount() const;
@@ -100,6 +106,8 @@ class LowLevelFrame {
   std::vector<uint8_t> breaks_;  // per edgel: split marks (kernels/lines.h)
   std::vector<uint8_t> keep_;    // per line candidate
   LineStore lines_;
+  std::vector<float> line_rms_;  // per line candidate; -1 when too short for the noise
+  std::vector<float> noise_scratch_;
   std::vector<uint8_t> arc_marks_;  // per edgel: kArcFirst / kArcLast (kernels/arcs.h)
   ArcStore arcs_;
   EllipseFinder ellipse_finder_;

@@ -30,8 +30,8 @@ void RunLowLevel(ImageView<const uint8_t> gray, const LowLevelOptions& options,
       [&] {
         frame.CollectArcs(options);
         executor.For(frame.ArcChunkCount(), [&](int c) { frame.FitArcChunk(c); });
-        frame.FindEllipses(options);
       });
+  frame.FindEllipses(options);
 }
 
 }  // namespace gestalt

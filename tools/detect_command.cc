@@ -119,12 +119,20 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.min_perimeter_px = static_cast<float>(v);
      }},
-    {"ellipses.max_rms_px",
-     [](StreamOptions& o, double v) { o.low_level.ellipses.max_rms_px = static_cast<float>(v); }},
+    {"ellipses.max_rms_noise",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.max_rms_noise = static_cast<float>(v);
+     }},
     {"ellipses.min_coverage",
      [](StreamOptions& o, double v) { o.low_level.ellipses.min_coverage = static_cast<float>(v); }},
     {"ellipses.min_support",
      [](StreamOptions& o, double v) { o.low_level.ellipses.min_support = static_cast<float>(v); }},
+    {"ellipses.min_partial",
+     [](StreamOptions& o, double v) { o.low_level.ellipses.min_partial = static_cast<float>(v); }},
+    {"ellipses.min_partial_supported_px",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.min_partial_supported_px = static_cast<float>(v);
+     }},
     {"ellipses.support_max_angle",
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.support_max_angle = static_cast<float>(v);

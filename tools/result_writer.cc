@@ -43,6 +43,7 @@ nlohmann::json SummaryJson(const LowLevelSummary& s) {
           {"arc_groups", s.ellipses.groups},
           {"ellipse_candidates", s.ellipses.candidates},
           {"ellipses", s.ellipses.ellipses},
+          {"edgel_noise_px", s.edgel_noise_px},
           {"threshold_high", s.thresholds.high},
           {"threshold_low", s.thresholds.low},
           {"p_e", s.p_e},

@@ -84,9 +84,9 @@ class EdCirclesDetector final : public EllipseDetector {
   std::vector<cv::Vec6d> raw_;
 };
 
-// Ours: the low-level stage without its line branch (engine/low_level.h phases, one thread),
-// so that the time is edges + arcs + groups + ellipses. curves_ms, in the summary, is the
-// part after edge linking (arcs, groups and ellipses) of the last run.
+// Ours: the whole low-level stage (engine/low_level.h phases, one thread; the ellipse test
+// reads the edgel noise that the line branch measures). curves_ms, in the summary, is the
+// curve branch alone (arcs, groups and ellipses) of the last run.
 class GestaltEllipseDetector final : public EllipseDetector {
  public:
   explicit GestaltEllipseDetector(const LowLevelOptions& options) : options_(options) {}
@@ -96,6 +96,11 @@ class GestaltEllipseDetector final : public EllipseDetector {
     for (int b = 0; b < frame_.BandCount(); ++b) frame_.GradientBand(view, b);
     for (int b = 0; b < frame_.BandCount(); ++b) frame_.SuppressBand(options_, b);
     frame_.LinkEdges(options_);
+    // The line branch: the ellipse test reads the edgel noise measured on the lines.
+    for (int c = 0; c < frame_.ChainChunkCount(); ++c) frame_.SplitChainChunk(options_, c);
+    frame_.CollectPieces(options_);
+    for (int c = 0; c < frame_.LineChunkCount(); ++c) frame_.FitLineChunk(c);
+    frame_.FinishLines(options_);
     const auto start = std::chrono::steady_clock::now();
     for (int c = 0; c < frame_.ChainChunkCount(); ++c) frame_.CutArcChunk(options_, c);
     frame_.CollectArcs(options_);
@@ -128,6 +133,7 @@ class GestaltEllipseDetector final : public EllipseDetector {
     }
     return {{"ellipse_details", std::move(details)},
             {"arcs", frame_.summary().arcs},
+            {"noise_px", s.noise_px},
             {"arc_junctions", s.arc_junctions},
             {"groups", s.groups},
             {"candidates", s.candidates},
