@@ -232,6 +232,7 @@ int main(int argc, char** argv) {
   // gestalt's low-level parameters, for sweeps (bench/sweep_line_params.sh); defaults are the
   // library's.
   gestalt::LowLevelOptions o;
+  o.curves = false;  // segments only: the peers detect no arcs or ellipses either
   app.add_option("--high-factor", o.edges.high_factor, "gestalt: high = factor x mean maximum")
       ->capture_default_str();
   app.add_option("--low-ratio", o.edges.low_ratio, "gestalt: low = ratio x high")
