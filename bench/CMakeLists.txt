@@ -24,6 +24,10 @@ gestalt_add_benchmark(kernels lines_benchmark
 gestalt_add_benchmark(kernels conic_fit_benchmark
   SOURCES kernels/conic_fit_benchmark.cc
   DEPS gestalt::kernels gestalt::bench_inputs)
+# CutArcs takes its real segments from the engine's low-level stage (run before timing).
+gestalt_add_benchmark(kernels arcs_benchmark
+  SOURCES kernels/arcs_benchmark.cc
+  DEPS gestalt::engine gestalt::bench_inputs)
 gestalt_add_benchmark(pipeline low_level_benchmark
   SOURCES pipeline/low_level_benchmark.cc
   DEPS gestalt::pipeline gestalt::bench_inputs)
@@ -53,6 +57,11 @@ endif()
 gestalt_add_benchmark(engine search_index_benchmark
   SOURCES engine/search_index_benchmark.cc
   DEPS gestalt::engine gestalt::bench_inputs)
+# EllipseFinder::Run, and the curve vs the line branch of the low-level stage at 1 and 2
+# threads (pipeline Executor).
+gestalt_add_benchmark(engine ellipses_benchmark
+  SOURCES engine/ellipses_benchmark.cc
+  DEPS gestalt::pipeline gestalt::bench_inputs)
 
 # Largest GestaltTree::Used() counts over image folders (GestaltCapacity's defaults) and the
 # Gestalt stage's allocations per frame, with or without that reservation. Counts operator new

@@ -1,0 +1,176 @@
+// Throughput of the ellipse stage (engine/ellipses.h) and of the low-level stage's two
+// branches after edge linking (engine/low_level.h), one frame per iteration.
+//
+//   BM_EllipseFinder/<input>/<W>x<H>               EllipseFinder::Run on the arcs of one image,
+//                                                  in arcs/s
+//   BM_CurveBranch/<input>/<W>x<H>/threads:N       CutArcChunk, CollectArcs, FitArcChunk,
+//                                                  FindEllipses, in frames/s
+//   BM_LineBranch/<input>/<W>x<H>/threads:N        SplitChainChunk, CollectPieces,
+//                                                  FitLineChunk, FinishLines, in frames/s
+//
+// BM_EllipseFinder's segments, arcs and edge map come from RunLowLevelSerial with default
+// options, computed before timing; one EllipseFinder and EllipseStore are reused, as by
+// LowLevelFrame. The branches run the phase calls of pipeline/low_level_stage.cc inside
+// Executor::Run, each chunk loop an Executor::For, N = 1, 2 (wall-clock time); the two
+// branches run one after the other here, so each is timed alone. The phases before them
+// (gradient, suppression, linking) run untimed before every iteration, since the arc marks
+// are cleared only by LinkEdges. Counters: "arcs", "ellipses", "lines" are the mean numbers
+// per image. Inputs rotate over bench::kRotation images per set (bench/support/bench_inputs.h).
+#include <benchmark/benchmark.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "bench/support/bench_inputs.h"
+#include "engine/arcs.h"
+#include "engine/ellipses.h"
+#include "engine/low_level.h"
+#include "engine/segments.h"
+#include "pipeline/executor.h"
+
+namespace gestalt {
+namespace {
+
+// The inputs of EllipseFinder::Run for one image, copied out of its LowLevelFrame.
+struct EllipseCase {
+  EdgeSegmentStore segments;
+  ArcStore arcs;
+  int width = 0, height = 0;
+  std::vector<uint8_t> state;
+  std::vector<int16_t> gx, gy;
+  EdgeMapView edges() const { return {width, height, state.data(), gx.data(), gy.data()}; }
+};
+
+std::vector<EllipseCase> PrepareCases(const std::vector<cv::Mat>& images,
+                                      const LowLevelOptions& options, double& mean_ellipses) {
+  LowLevelFrame frame;
+  std::vector<EllipseCase> cases;
+  mean_ellipses = 0;
+  for (const cv::Mat& m : images) {
+    RunLowLevelSerial(bench::GreyView(m), options, frame);
+    mean_ellipses += frame.summary().ellipses.ellipses;
+    EllipseCase c;
+    c.segments = frame.segments();
+    c.arcs = frame.arcs();
+    const EdgeMapView e = frame.edge_map();
+    const std::size_t pixels = static_cast<std::size_t>(e.width) * e.height;
+    c.width = e.width;
+    c.height = e.height;
+    c.state.assign(e.state, e.state + pixels);
+    c.gx.assign(e.gx, e.gx + pixels);
+    c.gy.assign(e.gy, e.gy + pixels);
+    cases.push_back(std::move(c));
+  }
+  mean_ellipses /= static_cast<double>(images.size());
+  return cases;
+}
+
+void BM_EllipseFinder(benchmark::State& state, const std::vector<cv::Mat>& images) {
+  const LowLevelOptions options;
+  double mean_ellipses = 0;
+  const std::vector<EllipseCase> cases = PrepareCases(images, options, mean_ellipses);
+  double mean_arcs = 0;
+  for (const EllipseCase& c : cases) mean_arcs += c.arcs.Size();
+  state.counters["arcs"] = mean_arcs / static_cast<double>(cases.size());
+  state.counters["ellipses"] = mean_ellipses;
+  EllipseFinder finder;
+  EllipseStore out;
+  int64_t arcs = 0;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const EllipseCase& c = cases[i];
+    finder.Run(c.segments, c.arcs, c.edges(), options.ellipses, out);
+    benchmark::DoNotOptimize(out.Size());
+    arcs += c.arcs.Size();
+    i = (i + 1) % cases.size();
+  }
+  state.SetItemsProcessed(arcs);
+}
+
+// The phases before the branches: the frame as it is after LinkEdges().
+void RunFront(const cv::Mat& image, const LowLevelOptions& options, LowLevelFrame& frame) {
+  const ImageView<const uint8_t> gray = bench::GreyView(image);
+  frame.Prepare(gray.width, gray.height);
+  for (int b = 0; b < frame.BandCount(); ++b) frame.GradientBand(gray, b);
+  for (int b = 0; b < frame.BandCount(); ++b) frame.SuppressBand(options, b);
+  frame.LinkEdges(options);
+}
+
+void RunCurveBranch(const LowLevelOptions& options, const Executor& executor,
+                    LowLevelFrame& frame) {
+  executor.For(frame.ChainChunkCount(), [&](int c) { frame.CutArcChunk(options, c); });
+  frame.CollectArcs(options);
+  executor.For(frame.ArcChunkCount(), [&](int c) { frame.FitArcChunk(c); });
+  frame.FindEllipses(options);
+}
+
+void RunLineBranch(const LowLevelOptions& options, const Executor& executor, LowLevelFrame& frame) {
+  executor.For(frame.ChainChunkCount(), [&](int c) { frame.SplitChainChunk(options, c); });
+  frame.CollectPieces(options);
+  executor.For(frame.LineChunkCount(), [&](int c) { frame.FitLineChunk(c); });
+  frame.FinishLines(options);
+}
+
+template <bool kCurves>
+void BM_Branch(benchmark::State& state, const std::vector<cv::Mat>& images) {
+  const LowLevelOptions options;
+  const Executor executor(static_cast<int>(state.range(0)));
+  LowLevelFrame frame;
+  frame.Prepare(images.front().cols, images.front().rows);
+  // Mean counts per image (also a warm-up run of every image, untimed).
+  double arcs = 0, ellipses = 0, lines = 0;
+  for (const cv::Mat& m : images) {
+    RunLowLevelSerial(bench::GreyView(m), options, frame);
+    arcs += frame.arcs().Size();
+    ellipses += frame.summary().ellipses.ellipses;
+    lines += frame.lines().Size();
+  }
+  const auto n = static_cast<double>(images.size());
+  if constexpr (kCurves) {
+    state.counters["arcs"] = arcs / n;
+    state.counters["ellipses"] = ellipses / n;
+  } else {
+    state.counters["lines"] = lines / n;
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    RunFront(images[i], options, frame);
+    state.ResumeTiming();
+    executor.Run([&] {
+      if constexpr (kCurves) {
+        RunCurveBranch(options, executor, frame);
+      } else {
+        RunLineBranch(options, executor, frame);
+      }
+    });
+    i = (i + 1) % images.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+}  // namespace
+
+namespace bench {
+
+// Called by bench/support/bench_main.cc before the benchmarks run.
+void RegisterAll() {
+  ForEachInputSet([](const std::string& suffix, const InputSet& set) {
+    benchmark::RegisterBenchmark(("BM_EllipseFinder" + suffix).c_str(), BM_EllipseFinder,
+                                 set.images);
+    benchmark::RegisterBenchmark(("BM_CurveBranch" + suffix).c_str(), BM_Branch<true>, set.images)
+        ->ArgName("threads")
+        ->Arg(1)
+        ->Arg(2)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("BM_LineBranch" + suffix).c_str(), BM_Branch<false>, set.images)
+        ->ArgName("threads")
+        ->Arg(1)
+        ->Arg(2)
+        ->UseRealTime();
+  });
+}
+}  // namespace bench
+}  // namespace gestalt
