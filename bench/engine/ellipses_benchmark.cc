@@ -8,14 +8,17 @@
 //   BM_LineBranch/<input>/<W>x<H>/threads:N        SplitChainChunk, CollectPieces,
 //                                                  FitLineChunk, FinishLines, in frames/s
 //
-// BM_EllipseFinder's segments, arcs and edge map come from RunLowLevelSerial with default
-// options, computed before timing; one EllipseFinder and EllipseStore are reused, as by
-// LowLevelFrame. The branches run the phase calls of pipeline/low_level_stage.cc inside
-// Executor::Run, each chunk loop an Executor::For, N = 1, 2 (wall-clock time); the two
-// branches run one after the other here, so each is timed alone. The phases before them
-// (gradient, suppression, linking) run untimed before every iteration, since the arc marks
-// are cleared only by LinkEdges. Counters: "arcs", "ellipses", "lines" are the mean numbers
-// per image. Inputs rotate over bench::kRotation images per set (bench/support/bench_inputs.h).
+// BM_EllipseFinder's segments, arcs, edge map and edgel noise come from RunLowLevelSerial with
+// default options, computed before timing; one EllipseFinder and EllipseStore are reused, as
+// by LowLevelFrame. The branches run the phase calls of pipeline/low_level_stage.cc inside
+// Executor::Run, each chunk loop an Executor::For, N = 1, 2 (wall-clock time); each branch is
+// timed alone. The phases before a branch run untimed before every iteration (the arc marks
+// are cleared only by LinkEdges): gradient, suppression and linking, and for the curve branch
+// also the line branch, whose FinishLines measures the edgel noise FindEllipses reads.
+// Counters: "arcs", "ellipses", "lines" are the mean numbers per image. Every benchmark first
+// checks that it finds the ellipses (or lines) RunLowLevelSerial finds, and is skipped with an
+// error when it does not (it would no longer time the stage's work). Inputs rotate over
+// bench::kRotation images per set (bench/support/bench_inputs.h).
 #include <benchmark/benchmark.h>
 
 #include <cstddef>
@@ -37,6 +40,8 @@ namespace {
 struct EllipseCase {
   EdgeSegmentStore segments;
   ArcStore arcs;
+  float noise_px = 0;     // LowLevelSummary::edgel_noise_px
+  uint32_t ellipses = 0;  // EllipseStore::Size() of RunLowLevelSerial
   int width = 0, height = 0;
   std::vector<uint8_t> state;
   std::vector<int16_t> gx, gy;
@@ -54,6 +59,8 @@ std::vector<EllipseCase> PrepareCases(const std::vector<cv::Mat>& images,
     EllipseCase c;
     c.segments = frame.segments();
     c.arcs = frame.arcs();
+    c.noise_px = frame.summary().edgel_noise_px;
+    c.ellipses = frame.ellipses().Size();
     const EdgeMapView e = frame.edge_map();
     const std::size_t pixels = static_cast<std::size_t>(e.width) * e.height;
     c.width = e.width;
@@ -77,11 +84,18 @@ void BM_EllipseFinder(benchmark::State& state, const std::vector<cv::Mat>& image
   state.counters["ellipses"] = mean_ellipses;
   EllipseFinder finder;
   EllipseStore out;
+  for (const EllipseCase& c : cases) {  // also a warm-up
+    finder.Run(c.segments, c.arcs, c.edges(), c.noise_px, options.ellipses, out);
+    if (out.Size() != c.ellipses) {
+      state.SkipWithError("EllipseFinder::Run differs from RunLowLevelSerial's FindEllipses");
+      return;
+    }
+  }
   int64_t arcs = 0;
   std::size_t i = 0;
   for (auto _ : state) {
     const EllipseCase& c = cases[i];
-    finder.Run(c.segments, c.arcs, c.edges(), options.ellipses, out);
+    finder.Run(c.segments, c.arcs, c.edges(), c.noise_px, options.ellipses, out);
     benchmark::DoNotOptimize(out.Size());
     arcs += c.arcs.Size();
     i = (i + 1) % cases.size();
@@ -89,21 +103,13 @@ void BM_EllipseFinder(benchmark::State& state, const std::vector<cv::Mat>& image
   state.SetItemsProcessed(arcs);
 }
 
-// The phases before the branches: the frame as it is after LinkEdges().
+// The phases up to LinkEdges().
 void RunFront(const cv::Mat& image, const LowLevelOptions& options, LowLevelFrame& frame) {
   const ImageView<const uint8_t> gray = bench::GreyView(image);
   frame.Prepare(gray.width, gray.height);
   for (int b = 0; b < frame.BandCount(); ++b) frame.GradientBand(gray, b);
   for (int b = 0; b < frame.BandCount(); ++b) frame.SuppressBand(options, b);
   frame.LinkEdges(options);
-}
-
-void RunCurveBranch(const LowLevelOptions& options, const Executor& executor,
-                    LowLevelFrame& frame) {
-  executor.For(frame.ChainChunkCount(), [&](int c) { frame.CutArcChunk(options, c); });
-  frame.CollectArcs(options);
-  executor.For(frame.ArcChunkCount(), [&](int c) { frame.FitArcChunk(c); });
-  frame.FindEllipses(options);
 }
 
 void RunLineBranch(const LowLevelOptions& options, const Executor& executor, LowLevelFrame& frame) {
@@ -113,19 +119,61 @@ void RunLineBranch(const LowLevelOptions& options, const Executor& executor, Low
   frame.FinishLines(options);
 }
 
+// FindEllipses reads the edgel noise of FinishLines.
+void RunCurveBranch(const LowLevelOptions& options, const Executor& executor,
+                    LowLevelFrame& frame) {
+  executor.For(frame.ChainChunkCount(), [&](int c) { frame.CutArcChunk(options, c); });
+  frame.CollectArcs(options);
+  executor.For(frame.ArcChunkCount(), [&](int c) { frame.FitArcChunk(c); });
+  frame.FindEllipses(options);
+}
+
+// The frame as a branch finds it: after LinkEdges, and for the curves after the lines too.
+template <bool kCurves>
+void RunBefore(const cv::Mat& image, const LowLevelOptions& options, const Executor& serial,
+               LowLevelFrame& frame) {
+  RunFront(image, options, frame);
+  if constexpr (kCurves) RunLineBranch(options, serial, frame);
+}
+
+template <bool kCurves>
+void RunBranch(const LowLevelOptions& options, const Executor& executor, LowLevelFrame& frame) {
+  executor.Run([&] {
+    if constexpr (kCurves) {
+      RunCurveBranch(options, executor, frame);
+    } else {
+      RunLineBranch(options, executor, frame);
+    }
+  });
+}
+
+// What the branch finds: ellipses or lines.
+template <bool kCurves>
+uint32_t Found(const LowLevelFrame& frame) {
+  return kCurves ? frame.ellipses().Size() : frame.lines().Size();
+}
+
 template <bool kCurves>
 void BM_Branch(benchmark::State& state, const std::vector<cv::Mat>& images) {
   const LowLevelOptions options;
   const Executor executor(static_cast<int>(state.range(0)));
+  const Executor serial(1);
   LowLevelFrame frame;
   frame.Prepare(images.front().cols, images.front().rows);
-  // Mean counts per image (also a warm-up run of every image, untimed).
+  // Mean counts per image, and the check against RunLowLevelSerial (also a warm-up).
   double arcs = 0, ellipses = 0, lines = 0;
   for (const cv::Mat& m : images) {
     RunLowLevelSerial(bench::GreyView(m), options, frame);
     arcs += frame.arcs().Size();
     ellipses += frame.summary().ellipses.ellipses;
     lines += frame.lines().Size();
+    const uint32_t expected = Found<kCurves>(frame);
+    RunBefore<kCurves>(m, options, serial, frame);
+    RunBranch<kCurves>(options, executor, frame);
+    if (Found<kCurves>(frame) != expected) {
+      state.SkipWithError("the branch differs from RunLowLevelSerial");
+      return;
+    }
   }
   const auto n = static_cast<double>(images.size());
   if constexpr (kCurves) {
@@ -137,15 +185,9 @@ void BM_Branch(benchmark::State& state, const std::vector<cv::Mat>& images) {
   std::size_t i = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    RunFront(images[i], options, frame);
+    RunBefore<kCurves>(images[i], options, serial, frame);
     state.ResumeTiming();
-    executor.Run([&] {
-      if constexpr (kCurves) {
-        RunCurveBranch(options, executor, frame);
-      } else {
-        RunLineBranch(options, executor, frame);
-      }
-    });
+    RunBranch<kCurves>(options, executor, frame);
     i = (i + 1) % images.size();
   }
   state.SetItemsProcessed(state.iterations());

@@ -15,8 +15,9 @@
 //                                (what a group's fit would cost without the moments)
 //
 // The segments come from RunLowLevelSerial with default options, computed before timing; the
-// "arcs" counter is the mean number of arcs per image. Every iteration clears the arc marks
-// first (CutArcs needs them zero), a memset of one byte per edgel. Inputs rotate over
+// "arcs" counter is the mean number of arcs per image (checked against RunLowLevelSerial's
+// arcs: the benchmark is skipped with an error when they differ). Every iteration clears the
+// arc marks first (CutArcs needs them zero), a memset of one byte per edgel. Inputs rotate over
 // bench::kRotation images per set (bench/support/bench_inputs.h), the synthetic inputs over a
 // few seeded sets.
 #include <benchmark/benchmark.h>
@@ -48,6 +49,7 @@ uint64_t SegmentSeed(uint32_t s) { return kArcSeed * 0x9E3779B97F4A7C15ull + s; 
 struct ArcCase {
   EdgeSegmentStore segments;
   std::vector<uint8_t> marks;  // per edgel
+  uint32_t arcs = 0;           // ArcStore::Size() of RunLowLevelSerial
 };
 
 std::vector<ArcCase> PrepareCases(const std::vector<cv::Mat>& images,
@@ -59,6 +61,7 @@ std::vector<ArcCase> PrepareCases(const std::vector<cv::Mat>& images,
     ArcCase c;
     c.segments = frame.segments();
     c.marks.assign(c.segments.EdgelCount(), 0);
+    c.arcs = frame.arcs().Size();
     cases.push_back(std::move(c));
   }
   return cases;
@@ -83,7 +86,14 @@ void BM_CutArcs(benchmark::State& state, const std::vector<cv::Mat>& images) {
   const LowLevelOptions options;
   std::vector<ArcCase> cases = PrepareCases(images, options);
   double arcs = 0;
-  for (ArcCase& c : cases) arcs += CutAllArcs(c, options.arcs);  // also a warm-up
+  for (ArcCase& c : cases) {  // also a warm-up
+    const int n = CutAllArcs(c, options.arcs);
+    if (n != static_cast<int>(c.arcs)) {
+      state.SkipWithError("CutArcs here differs from RunLowLevelSerial's CutArcChunk");
+      return;
+    }
+    arcs += n;
+  }
   state.counters["arcs"] = arcs / static_cast<double>(cases.size());
   int64_t edgels = 0;
   std::size_t i = 0;
