@@ -207,9 +207,10 @@ void EllipseFinder::FindLinks(const ArcStore& arcs, const EdgeMapView& edges,
           if (turn < min_turn || turn > max_turn) continue;
           if (gap > kMinDirectedGapPx) {
             const float ux = vx / gap, uy = vy / gap;
-            // b lies ahead of a and a behind b, and the chord turns the same way as the arcs:
-            // from a's tangent toward the chord and from the chord toward b's tangent.
-            if (ga.etx * ux + ga.ety * uy <= 0 || gb.stx * ux + gb.sty * uy <= 0) continue;
+            // b does not lie behind a, nor a ahead of b (at a vertex of a flat ellipse the chord
+            // runs across the tangents, so "sideways" must pass), and the chord turns the same
+            // way as the arcs: from a's tangent toward the chord, from the chord toward b's.
+            if (ga.etx * ux + ga.ety * uy < -slack || gb.stx * ux + gb.sty * uy < -slack) continue;
             if (ga.etx * uy - ga.ety * ux < -slack || ux * gb.sty - uy * gb.stx < -slack) continue;
           }
           links_.push_back({a, b, gap / range});
