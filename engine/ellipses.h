@@ -46,9 +46,11 @@ struct EllipseOptions {
   // Validation. Reference 2.6 rejects b <= 2 px (FormArcs::MIN_RADIUS); the flat caps of
   // standing cylinders seen from a low camera have b down to 1.7 px.
   float min_semi_minor_px = 1.5f;
-  // Smaller ellipses are rejected: below a perimeter of 30 px (a circle of radius 4.8 px) an
-  // ellipse is a handful of 6-edgel arcs, and every blob and corner of texture fits one.
-  float min_perimeter_px = 30.0f;
+  // Smaller ellipses are rejected: below a perimeter of 45 px (a circle of radius 7 px) an
+  // ellipse is a handful of 6-edgel arcs, and blobs and texture fit them. Measured on the
+  // rendered sets and the Prasad photos (docs/RESULTS.md, "Ellipses"): 3 true and 112 false
+  // ellipses had perimeters in [30, 45).
+  float min_perimeter_px = 45.0f;
   // Flatter ellipses are rejected; the flattest cap we must find has b / a = 0.2.
   float min_axis_ratio = 0.12f;
   // Acceptance. An ellipse needs both its own arcs to cover min_coverage of it (parametric
