@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "kernels/check.h"
 
@@ -117,15 +118,20 @@ bool FitCircleKasa(std::span<const float> xs, std::span<const float> ys, Circle&
 
 double ArcSagitta(const Circle& c, double x1, double y1, double x2, double y2, double xm,
                   double ym) {
-  const double dx = x2 - x1, dy = y2 - y1;
-  const double len = std::hypot(dx, dy);
-  if (!(len > 1e-9)) return 2.0 * c.r;  // closed: the chord is a point
-  const double nx = -dy / len, ny = dx / len;
-  const double side_c = (c.cx - x1) * nx + (c.cy - y1) * ny;
-  const double side_m = (xm - x1) * nx + (ym - y1) * ny;
-  // The arc bulges away from the chord on the side of its middle point: by r - |side_c| when
-  // the centre is on the other side, by r + |side_c| when on the same side (span > pi).
-  return (side_c * side_m > 0) ? c.r + std::abs(side_c) : c.r - std::abs(side_c);
+  // The angle swept from the first point through the middle one to the last, each step the
+  // shorter way round. On a nearly straight chain the middle edgel may fall on either side of
+  // the chord (rounding, noise) while the circle bulges the other way: a test by sides would
+  // then take the arc for the major one; the swept angle stays small.
+  const auto wrap = [](double a) {
+    while (a > std::numbers::pi) a -= 2.0 * std::numbers::pi;
+    while (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
+    return a;
+  };
+  const double t1 = std::atan2(y1 - c.cy, x1 - c.cx);
+  const double tm = std::atan2(ym - c.cy, xm - c.cx);
+  const double t2 = std::atan2(y2 - c.cy, x2 - c.cx);
+  const double span = std::abs(wrap(tm - t1) + wrap(t2 - tm));
+  return c.r * (1.0 - std::cos(0.5 * span));
 }
 
 int CutArcs(std::span<const float> xs, std::span<const float> ys, const ArcFitOptions& options,

@@ -56,8 +56,10 @@ inline constexpr uint8_t kArcLast = 2;
 int CutArcs(std::span<const float> xs, std::span<const float> ys, const ArcFitOptions& options,
             uint64_t seed, std::span<uint8_t> marks);
 
-// Sagitta (px) of the arc of circle `c` from (x1, y1) to (x2, y2) through the side of
-// (xm, ym): the largest distance of the arc from its chord.
+// Sagitta (px) of the arc of circle `c` from (x1, y1) through (xm, ym) to (x2, y2): the
+// largest distance of the arc from its chord, r (1 - cos(span / 2)) for the angle `span` it
+// sweeps (each of the two steps taken the shorter way round, so (xm, ym) should be near the
+// middle of the arc).
 double ArcSagitta(const Circle& c, double x1, double y1, double x2, double y2, double xm,
                   double ym);
 
