@@ -27,6 +27,9 @@ gestalt_add_test(kernels bresenham_test
 gestalt_add_test(kernels conic_fit_test
   SOURCES kernels/conic_fit_test.cc
   DEPS gestalt::kernels)
+gestalt_add_test(kernels arcs_test
+  SOURCES kernels/arcs_test.cc
+  DEPS gestalt::kernels)
 
 # --- engine ---
 gestalt_add_test(engine ids_test
@@ -47,6 +50,9 @@ gestalt_add_test(engine gestalt_tree_test
 gestalt_add_test(engine line_grouping_test
   SOURCES engine/line_grouping_test.cc
   DEPS gestalt::engine gestalt_test_support)
+gestalt_add_test(engine ellipses_test
+  SOURCES engine/ellipses_test.cc
+  DEPS gestalt::engine gestalt_test_support opencv_imgproc)
 # The allocation hook replaces the global operator new: it is linked into this binary only.
 gestalt_add_test(engine low_level_alloc_test
   SOURCES engine/low_level_alloc_test.cc support/allocation_counter.cc

@@ -1,12 +1,16 @@
 // Tests of the direct least-squares ellipse fit (kernels/conic_fit.h): exact recovery from
 // points on ellipses over centres, sizes, axis ratios, orientations and arcs; accuracy under
-// Gaussian noise; the failure cases; and the conic to ellipse conversion.
+// Gaussian noise; the failure cases; the fit from conic moments (equal to the direct fit,
+// additive over point sets, well-conditioned far from the frame's origin); and the conic to
+// ellipse conversion.
 #include "kernels/conic_fit.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -230,6 +234,139 @@ TEST(FitEllipseDirect, HyperbolaBranchGivesAnEllipse) {
   EXPECT_GE(fit.a, fit.b);
   EXPECT_GT(fit.b, 0);
   EXPECT_GT(fit.cx, 103);  // inside the branch, whose vertex is at x = 103
+}
+
+// --- FitEllipseMoments ---
+
+// The frame the engine uses for a VGA image (engine/ellipses.cc): the image centre and half
+// its larger side, so that pixel coordinates map to about [-1, 1].
+constexpr MomentFrame kVgaFrame{320.0, 240.0, 1.0 / 320.0};
+
+ConicMoments MomentsOf(const Points& p, const MomentFrame& frame, std::size_t begin = 0,
+                       std::size_t end = SIZE_MAX) {
+  ConicMoments m;
+  for (std::size_t i = begin; i < std::min(end, p.x.size()); ++i) m.Add(frame, p.x[i], p.y[i]);
+  return m;
+}
+
+// Relative agreement of two fits of the same points, measured against the ellipse's size
+// (the centre's coordinates have no scale of their own). Both solve the same 3x3 problem, but
+// the moments are summed in the frame and re-centred afterwards, which cancels digits when the
+// ellipse is small and far from the frame's origin: below 1e-13 for the ellipses around the
+// image centre, up to 2e-7 seen for half of a 10 x 4 ellipse at (600, 450) and 1.5e-7 for half
+// of 12 x 5 at (40, 40).
+constexpr double kSameFitRelTolerance = 1e-6;
+
+void ExpectSameFit(const Ellipse& want, const Ellipse& got, double rel = kSameFitRelTolerance) {
+  const double scale = want.a;
+  EXPECT_NEAR(got.cx, want.cx, rel * scale);
+  EXPECT_NEAR(got.cy, want.cy, rel * scale);
+  EXPECT_NEAR(got.a, want.a, rel * scale);
+  EXPECT_NEAR(got.b, want.b, rel * scale);
+  if (want.a - want.b > 1e-3 * want.a) {
+    EXPECT_LE(AngleDifference(got.angle, want.angle), rel * scale / (want.a - want.b));
+  }
+}
+
+TEST(FitEllipseMoments, RecoversExactEllipsesAndEqualsTheDirectFit) {
+  const std::array<Ellipse, 6> ellipses = {{{320, 240, 80, 48, 0.3},
+                                            {100.5, 380.25, 120, 24, 2.0},
+                                            {500, 90, 60, 60, 0},
+                                            {320, 240, 300, 200, 1.2},
+                                            {40, 40, 12, 5, 0.8},
+                                            {610, 20, 30, 6, 2.9}}};
+  for (const Ellipse& truth : ellipses) {
+    for (const double arc : {2 * kPi, kPi}) {
+      SCOPED_TRACE(::testing::Message()
+                   << "ellipse " << truth.cx << "," << truth.cy << " " << truth.a << "x" << truth.b
+                   << " angle " << truth.angle << " arc " << arc);
+      const Points p = Sample(truth, 200, 0.7, arc);
+      Ellipse moments_fit, direct_fit;
+      ASSERT_TRUE(FitEllipseMoments(MomentsOf(p, kVgaFrame), kVgaFrame, moments_fit));
+      ASSERT_TRUE(FitEllipseDirect(p.x, p.y, direct_fit));
+      ExpectRecovered(truth, moments_fit);
+      ExpectSameFit(direct_fit, moments_fit);
+    }
+  }
+}
+
+TEST(FitEllipseMoments, MomentsOfTwoHalvesAddUpToTheWhole) {
+  const Ellipse truth{250, 200, 90, 40, 0.9};
+  const Points p = Sample(truth, 240, 0.1, 2 * kPi);
+  const std::size_t half = p.x.size() / 2;
+  ConicMoments sum = MomentsOf(p, kVgaFrame, 0, half);
+  sum.Add(MomentsOf(p, kVgaFrame, half));
+  const ConicMoments whole = MomentsOf(p, kVgaFrame);
+  EXPECT_EQ(sum.count(), whole.count());
+  // The sums are the same up to the order of the additions.
+  for (std::size_t i = 0; i < whole.m.size(); ++i) {
+    EXPECT_NEAR(sum.m[i], whole.m[i], 1e-12 * std::max(1.0, std::abs(whole.m[i]))) << "m" << i;
+  }
+  Ellipse from_sum, from_whole;
+  ASSERT_TRUE(FitEllipseMoments(sum, kVgaFrame, from_sum));
+  ASSERT_TRUE(FitEllipseMoments(whole, kVgaFrame, from_whole));
+  ExpectSameFit(from_whole, from_sum);
+  ExpectRecovered(truth, from_sum);
+}
+
+TEST(FitEllipseMoments, HalvesOfDyadicPointsGiveTheIdenticalFit) {
+  // Points rounded to 1/4 px in a frame scaled by a power of two: every power x^p y^q and every
+  // sum of them is exact in double, so the order of the additions cannot matter and the fit
+  // from two halves is bit for bit the fit from the whole.
+  const MomentFrame frame{0.0, 0.0, 1.0 / 512.0};
+  const Points exact = Sample({300, 220, 100, 55, 0.4}, 160, 0.0, 2 * kPi);
+  Points p;
+  for (std::size_t i = 0; i < exact.x.size(); ++i) {
+    p.x.push_back(std::round(exact.x[i] * 4.0f) / 4.0f);
+    p.y.push_back(std::round(exact.y[i] * 4.0f) / 4.0f);
+  }
+  const ConicMoments whole = MomentsOf(p, frame);
+  for (const std::size_t split : {std::size_t{1}, std::size_t{37}, p.x.size() / 2}) {
+    ConicMoments sum = MomentsOf(p, frame, split);
+    sum.Add(MomentsOf(p, frame, 0, split));  // the second half first, too
+    EXPECT_EQ(sum.m, whole.m) << "split " << split;
+    Ellipse from_sum, from_whole;
+    ASSERT_TRUE(FitEllipseMoments(sum, frame, from_sum));
+    ASSERT_TRUE(FitEllipseMoments(whole, frame, from_whole));
+    EXPECT_EQ(from_sum.cx, from_whole.cx);
+    EXPECT_EQ(from_sum.cy, from_whole.cy);
+    EXPECT_EQ(from_sum.a, from_whole.a);
+    EXPECT_EQ(from_sum.b, from_whole.b);
+    EXPECT_EQ(from_sum.angle, from_whole.angle);
+  }
+}
+
+TEST(FitEllipseMoments, SmallEllipseFarFromTheFrameOrigin) {
+  // a = 10, b = 4 at (600, 450) in the VGA frame: the ellipse spans 0.06 frame units at 0.9
+  // from the origin, so the raw fourth-order moments are 10^5 times its centred ones and the
+  // re-centring cancels about five digits. The fit must still match the direct one.
+  const Ellipse truth{600, 450, 10, 4, 0.6};
+  for (const double arc : {2 * kPi, kPi}) {
+    SCOPED_TRACE(::testing::Message() << "arc " << arc);
+    const Points p = Sample(truth, 60, 0.2, arc);
+    Ellipse moments_fit, direct_fit;
+    ASSERT_TRUE(FitEllipseMoments(MomentsOf(p, kVgaFrame), kVgaFrame, moments_fit));
+    ASSERT_TRUE(FitEllipseDirect(p.x, p.y, direct_fit));
+    ExpectRecovered(truth, moments_fit);
+    ExpectSameFit(direct_fit, moments_fit);
+  }
+}
+
+TEST(FitEllipseMoments, FailsOnTooFewOrCollinearPointsAndABadFrame) {
+  Ellipse fit{1, 2, 3, 2, 0.5};
+  const Points four = Sample({100, 100, 20, 10, 0.3}, 4, 0, 2 * kPi);
+  EXPECT_FALSE(FitEllipseMoments(MomentsOf(four, kVgaFrame), kVgaFrame, fit));
+  EXPECT_FALSE(FitEllipseMoments(ConicMoments{}, kVgaFrame, fit));
+  Points line;
+  for (int i = 0; i < 20; ++i) {
+    line.x.push_back(3.0f + 1.5f * static_cast<float>(i));
+    line.y.push_back(7.0f - 0.75f * static_cast<float>(i));
+  }
+  EXPECT_FALSE(FitEllipseMoments(MomentsOf(line, kVgaFrame), kVgaFrame, fit));
+  const Points good = Sample({100, 100, 20, 10, 0.3}, 50, 0, 2 * kPi);
+  EXPECT_FALSE(FitEllipseMoments(MomentsOf(good, kVgaFrame), MomentFrame{320, 240, 0}, fit));
+  EXPECT_EQ(fit.cx, 1);  // untouched on failure
+  EXPECT_EQ(fit.a, 3);
 }
 
 TEST(ConicToEllipse, ConvertsAnAxisAlignedEllipse) {

@@ -1,12 +1,19 @@
 // The low-level stage run with an Executor (pipeline/low_level_stage.h) gives bit-identical
 // output at every thread count: the serial reference (Executor(1), which is RunLowLevelSerial)
-// against 2, 3 and 4 threads, frame by frame.
+// against 2, 3 and 4 threads, frame by frame -- lines, and the curve branch's arcs and
+// ellipses.
 #include "pipeline/low_level_stage.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <iterator>
+#include <opencv2/imgproc.hpp>
+#include <string>
 #include <vector>
 
 #include "tests/support/line_records.h"
@@ -83,6 +90,117 @@ TEST_P(RunLowLevelThreads, TexturedImageSpansSeveralChunks) {
   EXPECT_GT(frame.BandCount(), 1);
   EXPECT_GT(frame.ChainChunkCount(), 1);
   EXPECT_GT(frame.summary().lines, static_cast<uint32_t>(kLinesPerChunk));
+}
+
+// --- The curve branch: arcs and ellipses ---
+
+bool Same(float a, float b) { return std::bit_cast<uint32_t>(a) == std::bit_cast<uint32_t>(b); }
+bool Same(double a, double b) { return std::bit_cast<uint64_t>(a) == std::bit_cast<uint64_t>(b); }
+
+// Every column of both stores, bit for bit (so -0 != +0 and NaN == NaN).
+void ExpectSameCurves(const LowLevelFrame& got, const LowLevelFrame& want) {
+  const ArcStore& ga = got.arcs();
+  const ArcStore& wa = want.arcs();
+  ASSERT_EQ(ga.Size(), wa.Size());
+  for (uint32_t i = 0; i < wa.Size(); ++i) {
+    const ArcId id(i);
+    ASSERT_EQ(ga.segment(id).value, wa.segment(id).value) << "arc " << i;
+    ASSERT_EQ(ga.first_edgel(id), wa.first_edgel(id)) << "arc " << i;
+    ASSERT_EQ(ga.last_edgel(id), wa.last_edgel(id)) << "arc " << i;
+    ASSERT_TRUE(Same(ga.significance(id), wa.significance(id))) << "arc " << i;
+    const ArcGeometry& g = ga.geometry(id);
+    const ArcGeometry& w = wa.geometry(id);
+    ASSERT_EQ(g.reversed, w.reversed) << "arc " << i;
+    const float gv[] = {g.cx, g.cy, g.r,   g.start_angle, g.span, g.sx, g.sy,
+                        g.ex, g.ey, g.stx, g.sty,         g.etx,  g.ety};
+    const float wv[] = {w.cx, w.cy, w.r,   w.start_angle, w.span, w.sx, w.sy,
+                        w.ex, w.ey, w.stx, w.sty,         w.etx,  w.ety};
+    for (std::size_t k = 0; k < std::size(gv); ++k) {
+      ASSERT_TRUE(Same(gv[k], wv[k])) << "arc " << i << " geometry field " << k;
+    }
+    for (std::size_t k = 0; k < wa.moments(id).m.size(); ++k) {
+      ASSERT_TRUE(Same(ga.moments(id).m[k], wa.moments(id).m[k])) << "arc " << i << " m" << k;
+    }
+  }
+  const EllipseStore& ge = got.ellipses();
+  const EllipseStore& we = want.ellipses();
+  ASSERT_EQ(ge.Size(), we.Size());
+  for (uint32_t i = 0; i < we.Size(); ++i) {
+    const EllipseId id(i);
+    const Ellipse& g = ge.ellipse(id);
+    const Ellipse& w = we.ellipse(id);
+    ASSERT_TRUE(Same(g.cx, w.cx) && Same(g.cy, w.cy) && Same(g.a, w.a) && Same(g.b, w.b) &&
+                Same(g.angle, w.angle))
+        << "ellipse " << i;
+    ASSERT_TRUE(Same(ge.support(id), we.support(id))) << "ellipse " << i;
+    ASSERT_TRUE(Same(ge.coverage(id), we.coverage(id))) << "ellipse " << i;
+    ASSERT_TRUE(Same(ge.score(id), we.score(id))) << "ellipse " << i;
+    ASSERT_TRUE(Same(ge.rms(id), we.rms(id))) << "ellipse " << i;
+    ASSERT_EQ(ge.masked_by(id).value, we.masked_by(id).value) << "ellipse " << i;
+    const auto garcs = ge.arcs(id);
+    const auto warcs = we.arcs(id);
+    ASSERT_EQ(garcs.size(), warcs.size()) << "ellipse " << i;
+    for (std::size_t k = 0; k < warcs.size(); ++k) {
+      ASSERT_EQ(garcs[k].value, warcs[k].value) << "ellipse " << i << " arc " << k;
+    }
+  }
+  const LowLevelSummary& gs = got.summary();
+  const LowLevelSummary& ws = want.summary();
+  EXPECT_EQ(gs.arcs, ws.arcs);
+  EXPECT_EQ(gs.ellipses.arc_junctions, ws.ellipses.arc_junctions);
+  EXPECT_EQ(gs.ellipses.groups, ws.ellipses.groups);
+  EXPECT_EQ(gs.ellipses.candidates, ws.ellipses.candidates);
+  EXPECT_EQ(gs.ellipses.ellipses, ws.ellipses.ellipses);
+}
+
+// Scenes for the curve branch: filled ellipses (with a ring and overlaps) over polygons, and
+// block noise (over a thousand arcs: several fit chunks of kArcsPerChunk).
+std::vector<cv::Mat> CurveImages() {
+  std::vector<cv::Mat> images;
+  cv::Mat scene = testing::RandomPolygonScene({640, 480}, 20, /*seed=*/11, 0);
+  cv::RNG rng(77);
+  for (int k = 0; k < 12; ++k) {
+    constexpr int kShift = 8;
+    const double a = rng.uniform(15.0, 90.0), b = a * rng.uniform(0.2, 1.0);
+    const cv::Point centre(static_cast<int>(rng.uniform(40.0, 600.0) * (1 << kShift)),
+                           static_cast<int>(rng.uniform(40.0, 440.0) * (1 << kShift)));
+    const cv::Size axes(static_cast<int>(a * (1 << kShift)), static_cast<int>(b * (1 << kShift)));
+    const double angle = rng.uniform(0, 180);
+    cv::ellipse(scene, centre, axes, angle, 0, 360, cv::Scalar(rng.uniform(0, 256)), cv::FILLED,
+                cv::LINE_AA, kShift);
+    if (k % 3 == 0) {  // a ring
+      cv::ellipse(scene, centre, axes / 2, angle, 0, 360, cv::Scalar(rng.uniform(0, 256)),
+                  cv::FILLED, cv::LINE_AA, kShift);
+    }
+  }
+  cv::GaussianBlur(scene, scene, cv::Size(0, 0), 1.0);
+  images.push_back(scene);
+  cv::Mat blocks(60, 80, CV_8UC1), noise;
+  cv::RNG(12345).fill(blocks, cv::RNG::UNIFORM, 0, 256);
+  cv::resize(blocks, noise, {640, 480}, 0, 0, cv::INTER_NEAREST);
+  images.push_back(noise);
+  return images;
+}
+
+TEST_P(RunLowLevelThreads, ArcsAndEllipsesEqualTheSerialReference) {
+  const Executor parallel(GetParam());
+  const LowLevelOptions options;
+  LowLevelFrame reference, frame;  // `frame` is reused across images, as in a stream
+  std::vector<cv::Mat> images = CurveImages();
+  for (const cv::Mat& image : Images()) images.push_back(image);
+  bool any_ellipse = false, several_arc_chunks = false;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    SCOPED_TRACE("image " + std::to_string(i));
+    RunLowLevelSerial(ViewOfMat(images[i]), options, reference);
+    parallel.Run([&] { RunLowLevel(ViewOfMat(images[i]), options, parallel, frame); });
+    ExpectSameSummary(frame.summary(), reference.summary());
+    ExpectSameCurves(frame, reference);
+    any_ellipse = any_ellipse || reference.summary().ellipses.ellipses > 0;
+    several_arc_chunks = several_arc_chunks || reference.ArcChunkCount() > 1;
+  }
+  // Guards: the scenes exercise the whole branch.
+  EXPECT_TRUE(any_ellipse);
+  EXPECT_TRUE(several_arc_chunks);
 }
 
 INSTANTIATE_TEST_SUITE_P(RunLowLevel, RunLowLevelThreads, ::testing::Values(2, 3, 4),

@@ -1,15 +1,19 @@
 // End-to-end tests of the `gestalt` command line (tools/detect_command.h), run as a user runs
 // it: the built binary (GESTALT_BINARY, set by tests/CMakeLists.txt) in a temporary folder.
 // Bad inputs give one stderr line each, naming the file and the problem, without stopping the
-// other inputs; results follow shared/eval/README.md, and the line scorer accepts them.
+// other inputs; results follow shared/eval/README.md, and the line, ellipse and shape scorers
+// accept them.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -394,6 +398,71 @@ TEST(GestaltCli, LineScorerAcceptsOutputAndFindsTheRectangle) {
   const std::string f_text = values[static_cast<std::size_t>(column - header.begin())];
   ASSERT_NE(f_text, "-") << eval.out;
   EXPECT_GT(std::stod(f_text), kMinRectangleF) << eval.out;
+}
+
+// The ellipse scorer of shared/eval (evaluate_ellipses.py) accepts our gestalts.ellipses and
+// matches a drawn ellipse: one true positive, no false positive, against a ground-truth file
+// in the benchmark's text format (gt_<image file name>.txt: N, then N lines xc yc a b theta,
+// theta in radians).
+TEST(GestaltCli, EllipseScorerAcceptsOutputAndFindsTheDrawnEllipse) {
+  const std::optional<fs::path> scorer = testing::SharedPath("eval/evaluate_ellipses.py");
+  if (!scorer) GTEST_SKIP() << "GESTALT_SHARED_DIR/eval/evaluate_ellipses.py not present";
+  ScopedTempDir dir;
+  if (RunProgram("sh", {"-c", "command -v python3"}, dir).exit_code != 0) {
+    GTEST_SKIP() << "python3 not found";
+  }
+  // A filled 90 x 50 ellipse at 30 degrees, antialiased, mildly blurred.
+  constexpr double kCx = 300.4, kCy = 230.7, kA = 90, kB = 50, kAngleDegrees = 30;
+  constexpr int kShift = 8;
+  cv::Mat image = testing::FlatImage({640, 480}, 200);
+  cv::ellipse(image,
+              cv::Point(static_cast<int>(std::lround(kCx * (1 << kShift))),
+                        static_cast<int>(std::lround(kCy * (1 << kShift)))),
+              cv::Size(static_cast<int>(kA * (1 << kShift)), static_cast<int>(kB * (1 << kShift))),
+              kAngleDegrees, 0, 360, cv::Scalar(60), cv::FILLED, cv::LINE_AA, kShift);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 1.0);
+  fs::create_directory(dir.File("img"));
+  fs::create_directory(dir.File("gt"));
+  WriteImage(dir.File("img") / "ellipse.png", image);
+  std::ostringstream gt;
+  gt.precision(17);
+  gt << "1\n"
+     << kCx << ' ' << kCy << ' ' << kA << ' ' << kB << ' ' << kAngleDegrees * std::numbers::pi / 180
+     << '\n';
+  WriteBytes(dir.File("gt") / "gt_ellipse.png.txt", gt.str());
+
+  const fs::path out = dir.File("out");
+  const Result detect =
+      RunGestalt({"detect", "-q", "--out", out.string(), dir.File("img").string()}, dir);
+  ASSERT_EQ(detect.exit_code, 0) << detect.err;
+  const nlohmann::json doc = ReadJson(out / "ellipse.json");
+  const nlohmann::json& ellipses = doc["gestalts"]["ellipses"];
+  ASSERT_TRUE(ellipses.is_array()) << doc.dump();
+  ASSERT_EQ(ellipses.size(), 1u) << ellipses.dump();
+  ASSERT_TRUE(ellipses[0].is_array() && ellipses[0].size() == 5u) << ellipses.dump();
+  // [cx, cy, a, b, angle_deg]; the drawn boundary is about 0.6 px outside the nominal axes
+  // (tests/engine/ellipses_test.cc, DrawnEllipse).
+  EXPECT_NEAR(ellipses[0][0].get<double>(), kCx, 0.5);
+  EXPECT_NEAR(ellipses[0][1].get<double>(), kCy, 0.5);
+  EXPECT_NEAR(ellipses[0][2].get<double>(), kA, 1.0);
+  EXPECT_NEAR(ellipses[0][3].get<double>(), kB, 1.0);
+  EXPECT_NEAR(ellipses[0][4].get<double>(), kAngleDegrees, 1.0);
+  ASSERT_TRUE(doc["gestalts"]["arcs"].is_array());
+  EXPECT_FALSE(doc["gestalts"]["arcs"].empty());
+  for (const nlohmann::json& arc : doc["gestalts"]["arcs"]) {
+    ASSERT_TRUE(arc.is_array() && arc.size() == 5u) << arc.dump();  // cx, cy, r, start, span
+  }
+
+  const Result eval = RunProgram("python3",
+                                 {scorer->string(), "--gt", dir.File("gt").string(), "--json",
+                                  dir.File("eval.json").string(), out.string()},
+                                 dir);
+  ASSERT_EQ(eval.exit_code, 0) << eval.out << eval.err;
+  const nlohmann::json figures = ReadJson(dir.File("eval.json"));
+  ASSERT_TRUE(figures.is_array() && figures.size() == 1u) << figures.dump();
+  EXPECT_EQ(figures[0]["GT"], 1) << eval.out;
+  EXPECT_EQ(figures[0]["TP"], 1) << eval.out;
+  EXPECT_EQ(figures[0]["FP"], 0) << eval.out;
 }
 
 // The shape evaluator of shared/eval accepts our output (shapes, gestalts) and matches the
