@@ -40,8 +40,10 @@ struct EllipseOptions {
   // Junctions kept per arc end, best (smallest gap relative to reach) first.
   int links_per_end = 4;
   // Greedy growth: every arc of a group lies within this (px) of the group's ellipse, tested
-  // on five edgels per arc (first, quarter, middle, three quarters, last).
-  float group_tolerance_px = 1.5f;
+  // on five edgels per arc (first, quarter, middle, three quarters, last): the arcs' own
+  // tolerance (reference 2.4: 1 px). 1.5 px gave the same recall and lower precision on every
+  // scored set (docs/RESULTS.md, "Ellipses").
+  float group_tolerance_px = 1.25f;
   int max_group_arcs = 24;
   // Validation. Reference 2.6 rejects b <= 2 px (FormArcs::MIN_RADIUS); the flat caps of
   // standing cylinders seen from a low camera have b down to 1.7 px.
