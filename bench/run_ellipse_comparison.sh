@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Compares ellipse detectors -- the OpenCV peer EDCircles now, gestalt's own once it exists --
-# on the rendered scenes of shared/data/synth and the real photographs of
+# Compares ellipse detectors -- gestalt's own and the OpenCV peer EDCircles -- on the rendered
+# scenes of shared/data/synth and the real photographs of
 # shared/data/ellipses: runs bench/peer_ellipses for each detector and data set (one thread,
 # median of REPEAT timed runs per image), scores the results with
 # shared/eval/evaluate_ellipses.py (filled-ellipse overlap >= 0.8), and prints a markdown table.
@@ -83,20 +83,26 @@ import json, os, statistics, sys
 table_path, n = sys.argv[1], int(sys.argv[2])
 names, sets = sys.argv[3:3 + n], sys.argv[3 + n:]
 fmt = lambda v: '-' if v is None else '%.3f' % v
-lines = ['| set | detector | GT | TP | FP | precision | recall | F | median ms/image |',
-         '|---|---|---:|---:|---:|---:|---:|---:|---:|']
+lines = ['| set | detector | GT | TP | FP | precision | recall | F | median ms/image | '
+         'median curve ms |',
+         '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|']
 for entry in sets:
     set_name, figures_path = entry.split('=', 1)
     rows = json.load(open(figures_path))
     for name, row in zip(names, rows):
-        ms = []
+        ms, curves = [], []
         for f in sorted(os.listdir(row['results'])):
             if f.endswith('.json') and not f.startswith('_'):
-                ms.append(json.load(open(os.path.join(row['results'], f)))['elapsed_ms'])
+                doc = json.load(open(os.path.join(row['results'], f)))
+                ms.append(doc['elapsed_ms'])
+                # gestalt: arcs + groups + ellipses alone (summary.curves_ms, last timed run)
+                if 'curves_ms' in doc.get('summary', {}):
+                    curves.append(doc['summary']['curves_ms'])
         median = '%.2f' % statistics.median(ms) if ms else '-'
-        lines.append('| %s | %s | %d | %d | %d | %s | %s | %s | %s |' % (
+        curve = '%.2f' % statistics.median(curves) if curves else '-'
+        lines.append('| %s | %s | %d | %d | %d | %s | %s | %s | %s | %s |' % (
             set_name, name, row['GT'], row['TP'], row['FP'], fmt(row['precision']),
-            fmt(row['recall']), fmt(row['F']), median))
+            fmt(row['recall']), fmt(row['F']), median, curve))
 table = '\n'.join(lines)
 print()
 print(table)
