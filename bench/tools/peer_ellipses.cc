@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "bench/tools/edcircles_convert.h"
+#include "bench/tools/peer_common.h"
 #include "engine/low_level.h"
 #include "pipeline/image_io.h"
 #include "tools/detect_command.h"
@@ -160,41 +161,9 @@ std::unique_ptr<EllipseDetector> MakeDetector(const std::string& name,
   return nullptr;
 }
 
-// Files and folders (their image files, sorted by name) in command-line order.
-std::vector<fs::path> ExpandInputs(const std::vector<std::string>& inputs) {
-  std::vector<fs::path> paths;
-  for (const std::string& in : inputs) {
-    std::error_code ec;
-    if (!fs::is_directory(in, ec)) {
-      paths.emplace_back(in);
-      continue;
-    }
-    std::vector<fs::path> files;
-    for (const auto& entry : fs::directory_iterator(in, ec)) {
-      if (entry.is_regular_file(ec) && HasImageExtension(entry.path())) {
-        files.push_back(entry.path());
-      }
-    }
-    std::sort(files.begin(), files.end());
-    paths.insert(paths.end(), files.begin(), files.end());
-  }
-  return paths;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
-
-// Milliseconds of one Detect() call.
-double TimeDetect(EllipseDetector& detector, const cv::Mat& gray) {
-  const auto start = std::chrono::steady_clock::now();
-  detector.Detect(gray);
-  const auto stop = std::chrono::steady_clock::now();
-  return std::chrono::duration<double, std::milli>(stop - start).count();
-}
+using peer::ExpandInputs;
+using peer::Median;
+using peer::TimeDetect;
 
 double Round2(double v) { return std::round(v * 100.0) / 100.0; }
 
