@@ -3,6 +3,7 @@
 //   gestalt::Detector detector;                        // options: budget, threads, ...
 //   const gestalt::Frame& f = detector.Detect(image);  // any 8/16-bit, 1/3/4-channel cv::Mat
 //   for (gestalt::CubeId c : gestalt::DetectedCubes(f.gestalts.cubes())) { ... }
+//   for (gestalt::EllipseId e : gestalt::DetectedEllipses(f.low_level.ellipses())) { ... }
 //
 // Detect() runs the whole pipeline (grey, edges, lines, the anytime Gestalt loop) on the
 // calling thread plus the detector's own worker threads, within the options' budget, and
@@ -36,5 +37,8 @@ class Detector {
 
 // The detected cubes: valid and unmasked, strongest first (what `shapes` lists).
 std::vector<CubeId> DetectedCubes(const CubeStore& cubes);
+// The detected ellipses: unmasked, best first (what gestalts.ellipses lists); the store is
+// f.low_level.ellipses().
+std::vector<EllipseId> DetectedEllipses(const EllipseStore& ellipses);
 
 }  // namespace gestalt

@@ -9,6 +9,7 @@
 
 #include <map>
 #include <mutex>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "tests/support/junction_records.h"
@@ -56,6 +57,27 @@ TEST(Detector, OneCallFindsTheDrawnCube) {
     EXPECT_GE(f.gestalts.cubes().sig(cubes[i - 1]), f.gestalts.cubes().sig(cubes[i]));
   }
   EXPECT_GT(f.total_ms, 0.0);
+}
+
+TEST(Detector, OneCallFindsTheDrawnEllipse) {
+  cv::Mat image(480, 640, CV_8UC3, cv::Scalar(200, 200, 200));
+  cv::ellipse(image, cv::Point(300, 250), cv::Size(120, 60), 30, 0, 360, cv::Scalar(60, 60, 60),
+              cv::FILLED, cv::LINE_AA);
+  Detector detector(CycleOptions(1));
+  const Frame& f = detector.Detect(image);
+  ASSERT_TRUE(f.status.ok()) << f.status.message();
+  const EllipseStore& store = f.low_level.ellipses();
+  const std::vector<EllipseId> found = DetectedEllipses(store);
+  ASSERT_EQ(found.size(), 1u);
+  const Ellipse& e = store.ellipse(found[0]);
+  // cv::ellipse draws the antialiased boundary about 0.6 px outside the nominal axes
+  // (tests/engine/ellipses_test.cc measures it); 1.5 px covers it.
+  EXPECT_NEAR(e.cx, 300, 1.0);
+  EXPECT_NEAR(e.cy, 250, 1.0);
+  EXPECT_NEAR(e.a, 120, 1.5);
+  EXPECT_NEAR(e.b, 60, 1.5);
+  EXPECT_NEAR(e.angle * 180 / 3.14159265358979, 30, 1.0);
+  EXPECT_FALSE(store.masked_by(found[0]).valid());
 }
 
 TEST(Detector, RepeatedCallsAreReproducibleAndABadImageIsAStatus) {
