@@ -37,13 +37,17 @@ struct EllipseOptions {
   // nearly straight junction) and at most max_link_turn (radians).
   float max_link_backturn = 0.35f;  // 20 degrees
   float max_link_turn = 3.1f;       // a gap across a vertex of a flat ellipse turns up to pi
-  // Junctions kept per arc end, best (smallest gap relative to reach) first.
+  // Junctions kept per arc end, best (smallest gap relative to reach) first. An arc end in
+  // texture meets dozens of starts; a growth step tries at most 2 x this many fits.
   int links_per_end = 4;
   // Greedy growth: every arc of a group lies within this (px) of the group's ellipse, tested
-  // on five edgels per arc (first, quarter, middle, three quarters, last): the arcs' own
-  // tolerance (reference 2.4: 1 px). 1.5 px gave the same recall and lower precision on every
-  // scored set (docs/RESULTS.md, "Ellipses").
+  // on five edgels per arc (first, quarter, middle, three quarters, last). A little above the
+  // arcs' own 1 px (reference 2.4), since an arc's ends bend away from its circle on an
+  // ellipse: 1.5 px gave lower precision on every scored set, 1 px stopped groups of the flat
+  // 2-px outlines of tests/engine/ellipses_test.cc short of their whole ring
+  // (docs/RESULTS.md, "Ellipses").
   float group_tolerance_px = 1.25f;
+  // Bounds one growth; the true ellipses found on the scored sets had 1 to 4 arcs.
   int max_group_arcs = 24;
   // Validation. Reference 2.6 rejects b <= 2 px (FormArcs::MIN_RADIUS); the flat caps of
   // standing cylinders seen from a low camera have b down to 1.7 px.
@@ -59,9 +63,9 @@ struct EllipseOptions {
   // angle) and edge support (see above) along min_support of its perimeter. Half-hidden
   // ellipses pass the weaker partial test: coverage and support of at least min_partial, over
   // at least min_partial_supported_px of perimeter -- a long curve that stays within a pixel
-  // of one ellipse is rarely an accident, a short one often is. Measured on the rendered
-  // sets and the Prasad photos (docs/RESULTS.md, "Ellipses"): true ellipses have a median
-  // support above 0.9, false ones 0.56.
+  // of one ellipse is rarely an accident, a short one often is. With a support minimum of 0.5,
+  // true ellipses on playground-seq had a median support of 0.94 and false ones 0.56; the
+  // values taken are ablated in docs/RESULTS.md, "Ellipses".
   float min_coverage = 0.6f;
   float min_support = 0.75f;
   float min_partial = 0.45f;
@@ -73,7 +77,8 @@ struct EllipseOptions {
   float support_tolerance_px = 1.0f;  // issue 5: "covered by edgels within 1 px"
   float support_max_angle = 0.4f;     // radians (23 degrees) between gradient and normal
   // Two ellipses are the same when their centres, semi-major and semi-minor axes all differ
-  // by at most this fraction of the semi-minor axis of the smaller one.
+  // by at most this fraction of the semi-minor axis of the smaller one: fits of one rim from
+  // different groups differ by a pixel or so, the two edges of a rim or a ring by more.
   float duplicate_fraction = 0.15f;
 };
 
