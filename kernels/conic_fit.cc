@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -57,6 +58,71 @@ bool ConicToEllipse(const std::array<double, 6>& conic, Ellipse& out) {
 
 namespace {
 
+// 4ac - b^2 of the unit vector along v (0 for a zero vector).
+double Constraint(const Eigen::Vector3d& v) {
+  const double norm2 = v.squaredNorm();
+  return norm2 > 0 ? (4 * v(0) * v(2) - v(1) * v(1)) / norm2 : 0.0;
+}
+
+// The eigenvector of the 3x3 matrix r whose ellipse constraint (Constraint) is largest and
+// positive, from the real roots of the characteristic cubic (closed form, one Newton step
+// each) and the cross product of two rows of r - lambda I. A general 3x3 eigensolver
+// (Hessenberg reduction and QR steps) cost three quarters of the grouping's fits. False when
+// a root is (nearly) repeated, so that the cross products vanish, or when no eigenvector
+// passes: the caller then takes the general solver.
+bool ClosedFormEigenvector(const Eigen::Matrix3d& r, Eigen::Vector3d& out) {
+  // lambda^3 + c2 lambda^2 + c1 lambda + c0.
+  const double c2 = -r.trace();
+  const double c1 = r(0, 0) * r(1, 1) - r(0, 1) * r(1, 0) + r(0, 0) * r(2, 2) - r(0, 2) * r(2, 0) +
+                    r(1, 1) * r(2, 2) - r(1, 2) * r(2, 1);
+  const double c0 = -r.determinant();
+  const double scale2 = r.squaredNorm();
+  if (!(scale2 > 0) || !std::isfinite(scale2)) return false;
+  // Depressed cubic x^3 + p x + q, lambda = x - c2 / 3.
+  const double shift = c2 / 3.0;
+  const double p = c1 - c2 * shift;
+  const double q = 2.0 * shift * shift * shift - shift * c1 + c0;
+  double roots[3];
+  int count = 0;
+  const double disc = 0.25 * q * q + p * p * p / 27.0;
+  if (disc > 0) {
+    const double sq = std::sqrt(disc);
+    roots[count++] = std::cbrt(-0.5 * q + sq) + std::cbrt(-0.5 * q - sq) - shift;
+  } else if (p < 0) {
+    const double m = 2.0 * std::sqrt(-p / 3.0);
+    const double arg = std::clamp(3.0 * q / (p * m), -1.0, 1.0);
+    const double phi = std::acos(arg) / 3.0;
+    for (int k = 0; k < 3; ++k) {
+      roots[count++] = m * std::cos(phi - 2.0 * std::numbers::pi * k / 3.0) - shift;
+    }
+  } else {
+    return false;  // a triple root
+  }
+  double best_constraint = 0;
+  bool found = false;
+  for (int k = 0; k < count; ++k) {
+    double lambda = roots[k];
+    const double f = ((lambda + c2) * lambda + c1) * lambda + c0;
+    const double df = (3.0 * lambda + 2.0 * c2) * lambda + c1;
+    if (df != 0) lambda -= f / df;
+    const Eigen::Matrix3d a = r - lambda * Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d x01 = a.row(0).transpose().cross(a.row(1).transpose());
+    const Eigen::Vector3d x02 = a.row(0).transpose().cross(a.row(2).transpose());
+    const Eigen::Vector3d x12 = a.row(1).transpose().cross(a.row(2).transpose());
+    const double n01 = x01.squaredNorm(), n02 = x02.squaredNorm(), n12 = x12.squaredNorm();
+    const Eigen::Vector3d& v = n01 >= n02 && n01 >= n12 ? x01 : (n02 >= n12 ? x02 : x12);
+    const double a2 = a.squaredNorm();
+    if (!(v.squaredNorm() > 1e-16 * a2 * a2)) return false;  // repeated root: rank < 2
+    const double constraint = Constraint(v);
+    if (constraint > best_constraint) {
+      best_constraint = constraint;
+      out = v;
+      found = true;
+    }
+  }
+  return found;
+}
+
 // The reduced eigenproblem of Halir & Flusser on the scatter blocks of centred points with
 // unit RMS radius (n points, mean (mx, my), scale `scale` in pixels); the ellipse is mapped
 // back to pixels.
@@ -83,26 +149,27 @@ bool SolveScatter(const Eigen::Matrix3d& s1, const Eigen::Matrix3d& s2, const Ei
   // (Fitzgibbon et al., section 3; it belongs to the only non-negative eigenvalue). Take the
   // one with the largest constraint value after unit normalisation, robust to an eigenvalue
   // that rounding pushes slightly negative on exact data.
-  const Eigen::EigenSolver<Eigen::Matrix3d> solver(reduced, /*computeEigenvectors=*/true);
-  if (solver.info() != Eigen::Success) return false;
-  const Eigen::Matrix3cd vectors = solver.eigenvectors();
-  int best = -1;
-  double best_constraint = 0;
-  for (int k = 0; k < 3; ++k) {
-    // The eigenvalues are real in theory; a complex pair (from a 2x2 Schur block) is rounding
-    // between two negative ones and cannot be the solution.
-    if (solver.eigenvalues()(k).imag() != 0) continue;
-    const Eigen::Vector3d v = vectors.col(k).real();
-    const double norm2 = v.squaredNorm();
-    if (!(norm2 > 0)) continue;
-    const double constraint = (4 * v(0) * v(2) - v(1) * v(1)) / norm2;
-    if (constraint > best_constraint) {
-      best_constraint = constraint;
-      best = k;
+  Eigen::Vector3d a1;
+  if (!ClosedFormEigenvector(reduced, a1)) {
+    const Eigen::EigenSolver<Eigen::Matrix3d> solver(reduced, /*computeEigenvectors=*/true);
+    if (solver.info() != Eigen::Success) return false;
+    const Eigen::Matrix3cd vectors = solver.eigenvectors();
+    int best = -1;
+    double best_constraint = 0;
+    for (int k = 0; k < 3; ++k) {
+      // The eigenvalues are real in theory; a complex pair (from a 2x2 Schur block) is
+      // rounding between two negative ones and cannot be the solution.
+      if (solver.eigenvalues()(k).imag() != 0) continue;
+      const Eigen::Vector3d v = vectors.col(k).real();
+      const double constraint = Constraint(v);
+      if (constraint > best_constraint) {
+        best_constraint = constraint;
+        best = k;
+      }
     }
+    if (best < 0) return false;
+    a1 = vectors.col(best).real();
   }
-  if (best < 0) return false;
-  const Eigen::Vector3d a1 = vectors.col(best).real();
   const Eigen::Vector3d a2 = t * a1;
 
   Ellipse unit;
