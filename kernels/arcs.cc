@@ -176,6 +176,8 @@ int CutArcs(std::span<const float> xs, std::span<const float> ys, const ArcFitOp
         best_i = i;
         best_k = k;
         best = c;
+        // An arc over the whole range cannot be beaten (a later trial must exceed it).
+        if (support == r.size()) break;
       }
     }
     if (best_support < min_edgels) {
