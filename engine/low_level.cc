@@ -253,17 +253,25 @@ void LowLevelFrame::FitArcChunk(int chunk) {
     g.cx = static_cast<float>(c.cx);
     g.cy = static_cast<float>(c.cy);
     g.r = static_cast<float>(c.r);
-    const double t_first = std::atan2(ys[first] - c.cy, xs[first] - c.cx);
-    const double t_mid = std::atan2(ys[mid] - c.cy, xs[mid] - c.cx);
-    const double t_last = std::atan2(ys[last] - c.cy, xs[last] - c.cx);
-    // Edgel order runs with increasing angle when first -> middle turns positively (the
-    // middle edgel is at most about half the arc, < pi, from the first).
-    g.reversed = WrapPositive(t_mid - t_first) > std::numbers::pi;
+    // Angles of the edgels at eighths of the arc: consecutive ones are at most a quarter turn
+    // apart even on a closed circle, so their differences have unambiguous signs.
+    constexpr int kSteps = 8;
+    double t[kSteps + 1];
+    for (int k = 0; k <= kSteps; ++k) {
+      const uint32_t i = first + (n - 1) * static_cast<uint32_t>(k) / kSteps;
+      t[k] = std::atan2(ys[i] - c.cy, xs[i] - c.cx);
+    }
+    double swept = 0;  // signed, in edgel order
+    for (int k = 0; k < kSteps; ++k) {
+      const double d = WrapPositive(t[k + 1] - t[k]);
+      swept += d > std::numbers::pi ? d - kTwoPi : d;
+    }
+    // Edgel order runs with increasing angle when the swept angle is positive.
+    g.reversed = swept < 0;
     const uint32_t s = g.reversed ? last : first, e = g.reversed ? first : last;
-    const double ts = g.reversed ? t_last : t_first, te = g.reversed ? t_first : t_last;
+    const double ts = g.reversed ? t[kSteps] : t[0], te = g.reversed ? t[0] : t[kSteps];
     g.start_angle = static_cast<float>(WrapPositive(ts));
-    g.span =
-        static_cast<float>(std::min(kTwoPi, WrapPositive(t_mid - ts) + WrapPositive(te - t_mid)));
+    g.span = static_cast<float>(std::min(kTwoPi, std::abs(swept)));
     g.sx = xs[s];
     g.sy = ys[s];
     g.ex = xs[e];

@@ -409,5 +409,22 @@ TEST(RunLowLevelSerial, BlockNoiseGivesArcsButNoEllipse) {
   }
 }
 
+// A disc drawn without antialiasing: its whole rim is one closed chain, the arc sweeps a full
+// turn, and (regression) the middle edgel half a turn from both ends once made the arc's sagitta
+// zero, so closed circles gave no arc at all.
+TEST(Ellipses, AnAliasedDiscIsOneClosedArcAndOneCircle) {
+  cv::Mat image(300, 400, CV_8UC1, cv::Scalar(30));
+  cv::circle(image, cv::Point(200, 150), 60, cv::Scalar(255), cv::FILLED, cv::LINE_8);
+  LowLevelFrame frame;
+  RunLowLevelSerial(ViewOfMat(image), LowLevelOptions{}, frame);
+  ASSERT_GE(frame.arcs().Size(), 1u);
+  const std::vector<Ellipse> found = Unmasked(frame);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_NEAR(found[0].cx, 200, 0.5);
+  EXPECT_NEAR(found[0].cy, 150, 0.5);
+  EXPECT_NEAR(found[0].a, 60, 1.0);
+  EXPECT_NEAR(found[0].b, 60, 1.0);
+}
+
 }  // namespace
 }  // namespace gestalt

@@ -204,6 +204,17 @@ TEST(CutArcs, ACircularArcIsOneArcCoveringIt) {
   }
 }
 
+TEST(CutArcs, AClosedCircleIsOneArc) {
+  // A whole turn less one edgel spacing: the middle edgel is half a turn from both ends.
+  for (const Circle c : {Circle{200, 150, 60}, Circle{50.5, 60.25, 12}}) {
+    const int count = static_cast<int>(std::round(2 * kPi * c.r));
+    const Chain chain = CirclePoints(c, count, 0.3, 2 * kPi * (count - 1) / count);
+    int arcs = -1;
+    const std::vector<uint8_t> marks = Cut(chain, kSeed, {}, &arcs);
+    EXPECT_EQ(arcs, 1) << "r " << c.r;
+  }
+}
+
 TEST(CutArcs, TooShortAChainHasNoArc) {
   const ArcFitOptions options;
   const Chain chain = CirclePoints({20, 20, 10}, options.min_edgels - 1, 0, 1.0);
