@@ -380,7 +380,8 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     // Validation.
     const Ellipse& e = current;
     if (e.b < options.min_semi_minor_px || e.b < options.min_axis_ratio * e.a) continue;
-    // Ramanujan's first approximation of the perimeter (reference 2.6 uses it too).
+    // Ramanujan's first approximation of the perimeter (reference 2.6 uses the coarser
+    // pi (1.5 (a + b) - sqrt(a b))).
     const double perimeter =
         std::numbers::pi * (3.0 * (e.a + e.b) - std::sqrt((3.0 * e.a + e.b) * (e.a + 3.0 * e.b)));
     if (perimeter < options.min_perimeter_px) continue;

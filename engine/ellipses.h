@@ -53,9 +53,9 @@ struct EllipseOptions {
   // standing cylinders seen from a low camera have b down to 1.7 px.
   float min_semi_minor_px = 1.5f;
   // Smaller ellipses are rejected: below a perimeter of 45 px (a circle of radius 7 px) an
-  // ellipse is a handful of 6-edgel arcs, and blobs and texture fit them. Measured on the
-  // rendered sets and the Prasad photos (docs/RESULTS.md, "Ellipses"): 3 true and 112 false
-  // ellipses had perimeters in [30, 45).
+  // ellipse is a handful of 6-edgel arcs, and blobs and texture fit them. With a 30 px
+  // minimum, 2 true and 105 false ellipses had perimeters in [30, 45) on the rendered sets and
+  // the Prasad photos (bench/ellipse_breakdown.py; docs/RESULTS.md, "Ellipses").
   float min_perimeter_px = 45.0f;
   // Flatter ellipses are rejected; the flattest cap we must find has b / a = 0.2.
   float min_axis_ratio = 0.12f;
@@ -64,8 +64,8 @@ struct EllipseOptions {
   // ellipses pass the weaker partial test: coverage and support of at least min_partial, over
   // at least min_partial_supported_px of perimeter -- a long curve that stays within a pixel
   // of one ellipse is rarely an accident, a short one often is. With a support minimum of 0.5,
-  // true ellipses on playground-seq had a median support of 0.94 and false ones 0.56; the
-  // values taken are ablated in docs/RESULTS.md, "Ellipses".
+  // true ellipses on playground-seq had a median support of 0.92 and false ones 0.69
+  // (bench/ellipse_breakdown.py); the values taken are ablated in docs/RESULTS.md, "Ellipses".
   float min_coverage = 0.6f;
   float min_support = 0.75f;
   float min_partial = 0.45f;

@@ -253,23 +253,13 @@ void LowLevelFrame::FitArcChunk(int chunk) {
     g.cx = static_cast<float>(c.cx);
     g.cy = static_cast<float>(c.cy);
     g.r = static_cast<float>(c.r);
-    // Angles of the edgels at eighths of the arc: consecutive ones are at most a quarter turn
-    // apart even on a closed circle, so their differences have unambiguous signs.
-    constexpr int kSteps = 8;
-    double t[kSteps + 1];
-    for (int k = 0; k <= kSteps; ++k) {
-      const uint32_t i = first + (n - 1) * static_cast<uint32_t>(k) / kSteps;
-      t[k] = std::atan2(ys[i] - c.cy, xs[i] - c.cx);
-    }
-    double swept = 0;  // signed, in edgel order
-    for (int k = 0; k < kSteps; ++k) {
-      const double d = WrapPositive(t[k + 1] - t[k]);
-      swept += d > std::numbers::pi ? d - kTwoPi : d;
-    }
+    const double swept = SweptAngle(c, xs, ys, first, last);  // signed, in edgel order
+    const double t_first = std::atan2(ys[first] - c.cy, xs[first] - c.cx);
+    const double t_last = std::atan2(ys[last] - c.cy, xs[last] - c.cx);
     // Edgel order runs with increasing angle when the swept angle is positive.
     g.reversed = swept < 0;
     const uint32_t s = g.reversed ? last : first, e = g.reversed ? first : last;
-    const double ts = g.reversed ? t[kSteps] : t[0], te = g.reversed ? t[0] : t[kSteps];
+    const double ts = g.reversed ? t_last : t_first, te = g.reversed ? t_first : t_last;
     g.start_angle = static_cast<float>(WrapPositive(ts));
     g.span = static_cast<float>(std::min(kTwoPi, std::abs(swept)));
     g.sx = xs[s];

@@ -61,27 +61,6 @@ bool Extend(std::span<const float> xs, std::span<const float> ys, const RingTest
   return true;
 }
 
-// Sagitta of the arc of circle c over edgels [i, k], from the angle it sweeps: summed over
-// edgels at eighths of the arc, so that each step is well under half a turn and its sign is
-// unambiguous even on a closed circle (ArcSagitta's three points are not, at a full turn).
-double SweptSagitta(const Circle& c, std::span<const float> xs, std::span<const float> ys,
-                    uint32_t i, uint32_t k) {
-  constexpr int kSteps = 8;
-  double swept = 0;
-  double previous = std::atan2(ys[i] - c.cy, xs[i] - c.cx);
-  for (int s = 1; s <= kSteps; ++s) {
-    const uint32_t e = i + (k - i) * static_cast<uint32_t>(s) / kSteps;
-    const double angle = std::atan2(ys[e] - c.cy, xs[e] - c.cx);
-    double d = angle - previous;
-    while (d > std::numbers::pi) d -= 2.0 * std::numbers::pi;
-    while (d <= -std::numbers::pi) d += 2.0 * std::numbers::pi;
-    swept += d;
-    previous = angle;
-  }
-  const double span = std::min(2.0 * std::numbers::pi, std::abs(swept));
-  return c.r * (1.0 - std::cos(0.5 * span));
-}
-
 }  // namespace
 
 bool CircleThrough(double x1, double y1, double x2, double y2, double x3, double y3, Circle& out) {
@@ -155,6 +134,23 @@ double ArcSagitta(const Circle& c, double x1, double y1, double x2, double y2, d
   return c.r * (1.0 - std::cos(0.5 * span));
 }
 
+double SweptAngle(const Circle& c, std::span<const float> xs, std::span<const float> ys, uint32_t i,
+                  uint32_t k) {
+  constexpr int kSteps = 8;
+  double swept = 0;
+  double previous = std::atan2(ys[i] - c.cy, xs[i] - c.cx);
+  for (int s = 1; s <= kSteps; ++s) {
+    const uint32_t e = i + (k - i) * static_cast<uint32_t>(s) / kSteps;
+    const double angle = std::atan2(ys[e] - c.cy, xs[e] - c.cx);
+    double d = angle - previous;
+    while (d > std::numbers::pi) d -= 2.0 * std::numbers::pi;
+    while (d <= -std::numbers::pi) d += 2.0 * std::numbers::pi;
+    swept += d;
+    previous = angle;
+  }
+  return swept;
+}
+
 int CutArcs(std::span<const float> xs, std::span<const float> ys, const ArcFitOptions& options,
             uint64_t seed, std::span<uint8_t> marks) {
   GESTALT_CHECK(xs.size() == ys.size() && marks.size() == xs.size());
@@ -220,7 +216,9 @@ int CutArcs(std::span<const float> xs, std::span<const float> ys, const ArcFitOp
         best = refit;
       }
     }
-    const double sagitta = SweptSagitta(best, xs, ys, best_i, best_k);
+    const double span =
+        std::min(2.0 * std::numbers::pi, std::abs(SweptAngle(best, xs, ys, best_i, best_k)));
+    const double sagitta = best.r * (1.0 - std::cos(0.5 * span));
     if (best.r > options.min_radius_px && sagitta >= options.min_sagitta_px) {
       marks[best_i] |= kArcFirst;
       marks[best_k] |= kArcLast;

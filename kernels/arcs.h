@@ -56,12 +56,18 @@ inline constexpr uint8_t kArcLast = 2;
 int CutArcs(std::span<const float> xs, std::span<const float> ys, const ArcFitOptions& options,
             uint64_t seed, std::span<uint8_t> marks);
 
+// The signed angle (radians, positive from +x toward +y) that the edgels [i, k] sweep around
+// circle `c`, in edgel order: summed over the edgels at eighths of the range, so that each
+// step is well under half a turn and its sign is unambiguous even on a closed circle.
+double SweptAngle(const Circle& c, std::span<const float> xs, std::span<const float> ys, uint32_t i,
+                  uint32_t k);
+
 // Sagitta (px) of the arc of circle `c` from (x1, y1) through (xm, ym) to (x2, y2): the
 // largest distance of the arc from its chord, r (1 - cos(span / 2)) for the angle `span` it
 // sweeps (each of the two steps taken the shorter way round, so (xm, ym) should be near the
 // middle of the arc). At a full turn the middle point is half a turn from both ends and the
 // sign of each step is a matter of rounding: CutArcs measures the swept angle over eighths of
-// the arc instead.
+// the arc instead (SweptAngle).
 double ArcSagitta(const Circle& c, double x1, double y1, double x2, double y2, double xm,
                   double ym);
 
