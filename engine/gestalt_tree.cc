@@ -6,8 +6,9 @@
 namespace gestalt {
 
 void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
-                          const LowLevelSummary& low_level, const GestaltOptions& options) {
-  grouper_.Prepare(lines, segments, low_level, options.lines);
+                          const LowLevelSummary& low_level, const GestaltOptions& options,
+                          const EllipseStore* ellipses) {
+  grouper_.Prepare(lines, segments, low_level, options.lines, ellipses);
   closures_.Prepare(options.closures);
   rectangles_.Prepare(low_level.width, low_level.height, options.rectangles);
   flaps_.Prepare(options.flaps);
@@ -24,6 +25,8 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
     }
   }
   cubes_.Prepare(options.cubes, edge_map_.data(), w, h);
+  cylinders_.Prepare(options.cylinders, edge_map_.data(), w, h);
+  cones_.Prepare(options.cones, edge_map_.data(), w, h);
 }
 
 void GestaltTree::Reserve(const GestaltCapacity& c) {
@@ -39,6 +42,10 @@ void GestaltTree::Reserve(const GestaltCapacity& c) {
   new_rectangles_.reserve(c.rectangles);
   new_flaps_.reserve(c.flaps);
   new_cubes_.reserve(c.cubes);
+  cylinders_.Reserve(c.cylinders);
+  cones_.Reserve(c.cones);
+  new_cylinders_.reserve(c.cylinders);
+  new_cones_.reserve(c.cones);
 }
 
 GestaltCapacity GestaltTree::Used() const {
@@ -57,6 +64,8 @@ GestaltCapacity GestaltTree::Used() const {
   c.cubes = cubes().Size();
   c.cube_keys = cubes_.keys();
   c.cube_candidates = cubes_.candidates();
+  c.cylinders = cylinders().Size();
+  c.cones = cones().Size();
   return c;
 }
 
@@ -76,6 +85,14 @@ const char* GestaltTypeName(GestaltType t) {
       return "flap";
     case GestaltType::kCube:
       return "cube";
+    case GestaltType::kEJunction:
+      return "E";
+    case GestaltType::kApex:
+      return "apex";
+    case GestaltType::kCylinder:
+      return "cylinder";
+    case GestaltType::kCone:
+      return "cone";
   }
   return "?";
 }
@@ -84,9 +101,23 @@ const LineGroupingSummary& GestaltTree::Run(const Budget& budget, const GestaltO
   const JunctionObserver chain = [&](const JunctionEvent& e) {
     Propagate(e, observer);
     if (!observer) return;
-    const GestaltType type = e.type == JunctionType::kL   ? GestaltType::kLJunction
-                             : e.type == JunctionType::kT ? GestaltType::kTJunction
-                                                          : GestaltType::kCollinearity;
+    GestaltType type = GestaltType::kCollinearity;
+    switch (e.type) {
+      case JunctionType::kCollinearity:
+        break;
+      case JunctionType::kL:
+        type = GestaltType::kLJunction;
+        break;
+      case JunctionType::kT:
+        type = GestaltType::kTJunction;
+        break;
+      case JunctionType::kE:
+        type = GestaltType::kEJunction;
+        break;
+      case JunctionType::kApex:
+        type = GestaltType::kApex;
+        break;
+    }
     observer({type, e.id});
   };
   const LineGroupingSummary& s = grouper_.Run(budget, chain);
@@ -102,6 +133,25 @@ void GestaltTree::Propagate(const JunctionEvent& e, const GestaltObserver& obser
     if (!observer) return;
     for (const auto id : ids) observer({type, id.value});
   };
+  if (e.type == JunctionType::kE) {
+    cylinders_.OnEJunction(grouper_, EJunctionId(e.id), new_cylinders_);
+    report(GestaltType::kCylinder, new_cylinders_);
+    cones_.OnEJunction(grouper_, EJunctionId(e.id), new_cones_);
+    report(GestaltType::kCone, new_cones_);
+    return;
+  }
+  if (e.type == JunctionType::kApex || e.type == JunctionType::kL) {
+    const auto tip = [&](const auto& store, auto id) {
+      cones_.OnTip(grouper_, Vec2{store.x(id), store.y(id)}, store.line(id, 0).value,
+                   store.end(id, 0), store.line(id, 1).value, store.end(id, 1), new_cones_);
+      report(GestaltType::kCone, new_cones_);
+    };
+    if (e.type == JunctionType::kApex) {
+      tip(grouper_.apexes(), ApexId(e.id));
+      return;
+    }
+    tip(grouper_.l_junctions(), LJunctionId(e.id));
+  }
   if (e.type == JunctionType::kL) {
     cubes_.OnLJunction(grouper_, flaps(), e.id, new_cubes_);
     report(GestaltType::kCube, new_cubes_);
@@ -139,7 +189,7 @@ Status GestaltOptions::Validate() const {
 
 GestaltCounts GestaltTree::counts() const {
   return {closures().Size(), rectangles().Size(), flaps().Size(), cubes().Size(),
-          closures_.searches()};
+          cylinders().Size(), cones().Size(), closures_.searches()};
 }
 
 }  // namespace gestalt

@@ -4,6 +4,8 @@
 //
 //   L-junction / collinearity ─► closures ─► rectangles ─► flaps ─► cubes
 //   L-junction ──────────────────────────────────────────────────► cubes (closing a flap)
+//   E-junction ─► (extended ellipses) ─► cylinders, cones
+//   apex / L-junction ─────────────────► cones
 //
 // Each principle creates its hypotheses, ranks them by significance and masks the weaker of
 // overlapping ones (incrementally, so after every growth step the masking is that of all
@@ -16,7 +18,9 @@
 #include <functional>
 
 #include "engine/closures.h"
+#include "engine/cones.h"
 #include "engine/cubes.h"
+#include "engine/cylinders.h"
 #include "engine/flaps.h"
 #include "engine/line_grouping.h"
 #include "engine/rectangles.h"
@@ -30,6 +34,8 @@ struct GestaltOptions {
   RectangleOptions rectangles;
   FlapOptions flaps;
   CubeOptions cubes;
+  CylinderOptions cylinders;
+  ConeOptions cones;
   Status Validate() const;
 };
 
@@ -43,7 +49,11 @@ enum class GestaltType : uint8_t {
   kClosure,
   kRectangle,
   kFlap,
-  kCube
+  kCube,
+  kEJunction,
+  kApex,
+  kCylinder,
+  kCone
 };
 const char* GestaltTypeName(GestaltType t);  // "collinear", "L", "T", "closure", ...
 struct GestaltEvent {
@@ -58,6 +68,8 @@ struct GestaltCounts {
   uint32_t rectangles = 0;
   uint32_t flaps = 0;
   uint32_t cubes = 0;
+  uint32_t cylinders = 0;
+  uint32_t cones = 0;
   uint64_t closure_searches = 0;
 };
 
@@ -86,6 +98,9 @@ struct GestaltCapacity {
       .collinearities = 12000,  // 5785
       .l_junctions = 17000,     // 8371
       .t_junctions = 750,       // 356
+      .e_junctions = 256,
+      .apexes = 1024,
+      .ellipses = 64,
       .line_end_links = 42000,  // 20840
       .step_hits = 96,          // 44
       .overflow_words = 66000,  // 32968 (0.5 MB)
@@ -101,6 +116,8 @@ struct GestaltCapacity {
   uint32_t cubes = 500;             // 231
   uint32_t cube_keys = 320;         // 151: three-flap cubes tested for duplicates
   uint32_t cube_candidates = 1200;  // 570: flap corners waiting for a closing L-junction
+  uint32_t cylinders = 128;
+  uint32_t cones = 256;
 };
 
 class GestaltTree {
@@ -113,8 +130,15 @@ class GestaltTree {
   // maxima of Used() over a set of frames are what GestaltCapacity's defaults come from.
   GestaltCapacity Used() const;
 
+  // `ellipses` (optional): the frame's ellipses, for the cylinder and cone branch; without
+  // them only cones with drawn bases (engine/cones.h, way 2) can be found.
   void Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
-               const LowLevelSummary& low_level, const GestaltOptions& options);
+               const LowLevelSummary& low_level, const GestaltOptions& options,
+               const EllipseStore* ellipses = nullptr);
+  // The whole frame of the low-level stage: its lines, segments, summary and ellipses.
+  void Prepare(const LowLevelFrame& frame, const GestaltOptions& options) {
+    Prepare(frame.lines(), frame.segments(), frame.summary(), options, &frame.ellipses());
+  }
   // Grows until the budget is spent or nothing can grow; cycles count across calls. The
   // observer sees every new hypothesis of every type (GestaltEvent).
   const LineGroupingSummary& Run(const Budget& budget, const GestaltObserver& observer = {});
@@ -124,6 +148,8 @@ class GestaltTree {
   const RectangleStore& rectangles() const { return rectangles_.rectangles(); }
   const FlapStore& flaps() const { return flaps_.flaps(); }
   const CubeStore& cubes() const { return cubes_.cubes(); }
+  const CylinderStore& cylinders() const { return cylinders_.cylinders(); }
+  const ConeStore& cones() const { return cones_.cones(); }
   GestaltCounts counts() const;
 
  private:
@@ -133,11 +159,15 @@ class GestaltTree {
   RectangleFormer rectangles_;
   FlapFormer flaps_;
   CubeFormer cubes_;
+  CylinderFormer cylinders_;
+  ConeFormer cones_;
   std::vector<uint8_t> edge_map_;  // per pixel: an edgel lies here (cubes' way 4)
   std::vector<ClosureId> new_closures_;
   std::vector<RectangleId> new_rectangles_;
   std::vector<FlapId> new_flaps_;
   std::vector<CubeId> new_cubes_;
+  std::vector<CylinderId> new_cylinders_;
+  std::vector<ConeId> new_cones_;
 };
 
 }  // namespace gestalt

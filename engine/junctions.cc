@@ -12,8 +12,63 @@ const char* JunctionTypeName(JunctionType t) {
       return "L";
     case JunctionType::kT:
       return "T";
+    case JunctionType::kE:
+      return "E";
+    case JunctionType::kApex:
+      return "apex";
   }
   return "?";
+}
+
+void EJunctionStore::Reserve(std::size_t n, std::size_t lines, std::size_t ellipses) {
+  for (auto* c : {&line_, &ellipse_, &next_ellipse_, &next_line_}) c->reserve(n);
+  for (auto* c : {&end_, &vertex_}) c->reserve(n);
+  for (auto* c : {&x_, &y_, &gap_line_, &gap_axis_}) c->reserve(n);
+  line_head_.reserve(lines);
+  ellipse_head_.reserve(ellipses);
+  count_.reserve(2 * ellipses);
+}
+
+void EJunctionStore::Reset(uint32_t lines, uint32_t ellipses) {
+  for (auto* c : {&line_, &ellipse_, &next_ellipse_, &next_line_}) c->clear();
+  for (auto* c : {&end_, &vertex_}) c->clear();
+  for (auto* c : {&x_, &y_, &gap_line_, &gap_axis_}) c->clear();
+  line_head_.assign(lines, EJunctionId::kInvalid);
+  ellipse_head_.assign(ellipses, EJunctionId::kInvalid);
+  count_.assign(2 * static_cast<std::size_t>(ellipses), 0);
+}
+
+EJunctionId EJunctionStore::Append(uint32_t line, int end, uint32_t ellipse, int vertex, float x,
+                                   float y, float gap_line, float gap_axis) {
+  GESTALT_CHECK(line < line_head_.size() && ellipse < ellipse_head_.size());
+  const EJunctionId id(Size());
+  line_.push_back(line);
+  ellipse_.push_back(ellipse);
+  end_.push_back(static_cast<uint8_t>(end));
+  vertex_.push_back(static_cast<uint8_t>(vertex));
+  x_.push_back(x);
+  y_.push_back(y);
+  gap_line_.push_back(gap_line);
+  gap_axis_.push_back(gap_axis);
+  next_ellipse_.push_back(ellipse_head_[ellipse]);
+  ellipse_head_[ellipse] = id.value;
+  next_line_.push_back(line_head_[line]);
+  line_head_[line] = id.value;
+  ++count_[2 * ellipse + static_cast<uint32_t>(vertex)];
+  return id;
+}
+
+bool EJunctionStore::Has(uint32_t line, uint32_t ellipse) const {
+  for (uint32_t j = line_head_[line]; j != EJunctionId::kInvalid; j = next_line_[j]) {
+    if (ellipse_[j] == ellipse) return true;
+  }
+  return false;
+}
+
+std::vector<std::size_t> EJunctionStore::ColumnSizes() const {
+  return {line_.size(),   ellipse_.size(), next_ellipse_.size(), next_line_.size(),
+          end_.size(),    vertex_.size(),  x_.size(),            y_.size(),
+          gap_line_.size(), gap_axis_.size()};
 }
 
 void LineEndLinks::Reserve(std::size_t line_ends, std::size_t links) {

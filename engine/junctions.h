@@ -19,8 +19,11 @@ using CollinearityId = TypedId<struct CollinearityTag>;
 using LJunctionId = TypedId<struct LJunctionTag>;
 using TJunctionId = TypedId<struct TJunctionTag>;
 
-enum class JunctionType : uint8_t { kCollinearity = 0, kL = 1, kT = 2 };
-const char* JunctionTypeName(JunctionType t);  // "collinear", "L", "T"
+// kE: an ellipse vertex and a line end (reference 4.5); kApex: two line ends converging at an
+// angle below the collinearity angle to a point in front of both (ours: the sharp tip of a
+// cone, which the reference's classification drops; see engine/line_grouping.h).
+enum class JunctionType : uint8_t { kCollinearity = 0, kL = 1, kT = 2, kE = 3, kApex = 4 };
+const char* JunctionTypeName(JunctionType t);  // "collinear", "L", "T", "E", "apex"
 
 // Columns shared by the three stores. `line[k]`, `end[k]` are the lines and the ends at the
 // junction: collinearity (line 0 the longer one), L (k = LEFT / RIGHT arm), T (0 = pole,
@@ -79,6 +82,48 @@ class JunctionStore {
 using CollinearityStore = JunctionStore<CollinearityId, 2>;
 using LJunctionStore = JunctionStore<LJunctionId, 2>;
 using TJunctionStore = JunctionStore<TJunctionId, 3>;
+// Apex: line 0 and line 1 with their ends at the tip; gap = the larger distance of an end from
+// the tip; no links (the growth policy and the closures do not see apexes).
+using ApexId = TypedId<struct ApexTag>;
+using ApexStore = JunctionStore<ApexId, 2>;
+
+using EJunctionId = TypedId<struct EJunctionTag>;
+// E-junctions (reference 4.5): a line end attached to a vertex of an ellipse. `line` is the
+// ORIGINAL line (LineGrouper::original): the piece at `end` is found with
+// LineGrouper::PieceAt, so a later T-split of the line needs no relinking. `ellipse` indexes
+// the grouper's ellipses (LineGrouper::ellipse). At most one per (line, ellipse) pair.
+// Each E-junction is on two intrusive lists: its ellipse's and its line's.
+class EJunctionStore {
+ public:
+  void Reserve(std::size_t n, std::size_t lines, std::size_t ellipses);
+  void Reset(uint32_t lines, uint32_t ellipses);
+  EJunctionId Append(uint32_t line, int end, uint32_t ellipse, int vertex, float x, float y,
+                     float gap_line, float gap_axis);
+  uint32_t Size() const { return static_cast<uint32_t>(x_.size()); }
+  uint32_t line(EJunctionId j) const { return line_[j.value]; }
+  int end(EJunctionId j) const { return end_[j.value]; }
+  uint32_t ellipse(EJunctionId j) const { return ellipse_[j.value]; }
+  int vertex(EJunctionId j) const { return vertex_[j.value]; }  // 0 = LEFT, 1 = RIGHT
+  float x(EJunctionId j) const { return x_[j.value]; }
+  float y(EJunctionId j) const { return y_[j.value]; }
+  float gap_line(EJunctionId j) const { return gap_line_[j.value]; }  // |along the line|
+  float gap_axis(EJunctionId j) const { return gap_axis_[j.value]; }  // |along the axis|
+  // Lists: first E-junction of an ellipse / a line, then next_of_*; kInvalid ends them.
+  EJunctionId first_of_ellipse(uint32_t e) const { return EJunctionId(ellipse_head_[e]); }
+  EJunctionId next_of_ellipse(EJunctionId j) const { return EJunctionId(next_ellipse_[j.value]); }
+  EJunctionId first_of_line(uint32_t l) const { return EJunctionId(line_head_[l]); }
+  EJunctionId next_of_line(EJunctionId j) const { return EJunctionId(next_line_[j.value]); }
+  int count(uint32_t ellipse, int vertex) const { return count_[2 * ellipse + vertex]; }
+  bool Has(uint32_t line, uint32_t ellipse) const;
+  std::vector<std::size_t> ColumnSizes() const;
+
+ private:
+  std::vector<uint32_t> line_, ellipse_, next_ellipse_, next_line_;
+  std::vector<uint8_t> end_, vertex_;
+  std::vector<float> x_, y_, gap_line_, gap_axis_;
+  std::vector<uint32_t> ellipse_head_, line_head_;
+  std::vector<uint16_t> count_;
+};
 
 // Per line end (index 2 * line + end): the junctions there, as an intrusive singly linked
 // list in one pool (no per-end heap objects), plus counters for the growth policy.

@@ -38,6 +38,15 @@ Status LineGroupingOptions::Validate() const {
   if (!(max_behind_px >= 0)) return InvalidArgument("max_behind_px must be >= 0");
   if (!(normal_length_factor > 0)) return InvalidArgument("normal_length_factor must be > 0");
   if (max_hops < 0) return InvalidArgument("max_hops must be >= 0");
+  if (!(ellipse_line_factor > 0)) return InvalidArgument("ellipse_line_factor must be > 0");
+  if (!(min_ejunction_angle >= 0 && min_ejunction_angle < kPi / 2))
+    return InvalidArgument("min_ejunction_angle must be in [0, pi/2)");
+  if (!(max_ejunction_gap >= 0) || !(max_ejunction_behind >= 0))
+    return InvalidArgument("max_ejunction_gap and max_ejunction_behind must be >= 0");
+  if (!(min_apex_angle > 0 && min_apex_angle < collinear_angle))
+    return InvalidArgument("min_apex_angle must be in (0, collinear_angle)");
+  if (!(min_apex_gap_px >= 0) || !(max_apex_gap >= 0))
+    return InvalidArgument("min_apex_gap_px and max_apex_gap must be >= 0");
   return Status::Ok();
 }
 
@@ -54,7 +63,8 @@ const char* StopReasonName(StopReason r) {
 }
 
 void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
-                          const LowLevelSummary& low_level, const LineGroupingOptions& options) {
+                          const LowLevelSummary& low_level, const LineGroupingOptions& options,
+                          const EllipseStore* ellipses) {
   options_ = options;
   segments_ = &segments;
   width_ = low_level.width;
@@ -64,6 +74,9 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   summary_ = LineGroupingSummary{};
   // SplitMix64 of the seed: a well-mixed, platform-independent starting state.
   rng_state_ = options.seed;
+  // The ellipses' stream: another SplitMix64 start, so that the lines' stream is untouched.
+  ellipse_rng_state_ = options.seed ^ 0xE111F5E5u;
+  ellipse_stream_ = false;
 
   // Our own copy: T-junctions split lines, one piece per T, at most one T per line end.
   const uint32_t n = lines.Size();
@@ -92,6 +105,9 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   coll_.Clear();
   ljct_.Clear();
   tjct_.Clear();
+  apex_.Clear();
+  apex_head_.assign(n, kNone);
+  apex_next_.clear();
   links_.Clear();
   links_.Reserve(4 * static_cast<std::size_t>(n) + 16, 16 * static_cast<std::size_t>(n) + 16);
   links_.GrowTo(n);
@@ -99,10 +115,28 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   hits_.reserve(64);
   peak_hits_ = 0;
 
-  // Search lines: 7 per line, in SearchKind order, ids 7 i .. 7 i + 6 (reference 3.3).
+  // The unmasked ellipses, best first (the store's order).
+  ellipses_.clear();
+  ellipse_ids_.clear();
+  ellipse_scores_.clear();
+  if (ellipses != nullptr) {
+    for (uint32_t k = 0; k < ellipses->Size(); ++k) {
+      const EllipseId id(k);
+      if (ellipses->masked_by(id).valid()) continue;
+      ellipses_.push_back(ellipses->ellipse(id));
+      ellipse_ids_.push_back(id);
+      ellipse_scores_.push_back(ellipses->score(id));
+    }
+  }
+  const auto n_ell = static_cast<uint32_t>(ellipses_.size());
+  ejct_.Reset(n, n_ell);
+
+  // Search lines: 7 per line, in SearchKind order, ids 7 i .. 7 i + 6 (reference 3.3), then 4
+  // per ellipse, ids ellipse_base_ + 4 e + (kind - kEllipseOuterLeft).
   search_.Clear();
-  search_.Reserve(static_cast<std::size_t>(n) * kSearchLinesPerLine);
-  index_.Prepare(width_, height_, n * kSearchLinesPerLine);
+  ellipse_base_ = n * kSearchLinesPerLine;
+  search_.Reserve(static_cast<std::size_t>(ellipse_base_) + 4 * static_cast<std::size_t>(n_ell));
+  index_.Prepare(width_, height_, ellipse_base_ + 4 * n_ell);
   const double border = std::hypot(width_, height_) + 2;
   for (uint32_t i = 0; i < n; ++i) {
     const Vec p0 = Point(i, 0), p1 = Point(i, 1), d = Dir(i);
@@ -142,9 +176,35 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
     search_.Append(OwnerType::kLine, i, SearchKind::kNormalRightEnd,
                    DenseLine::Make(ex, ey, dy, -dx), normal_len);
   }
-  summary_.search_lines = search_.Size();
   summary_.growable = n * (kSearchLinesPerLine - 1);
+  // Ellipse search lines (reference 3.3): along the major axis at each vertex, outward and
+  // inward, ellipse_line_factor x a long.
+  ellipse_rank_.resize(n_ell);
+  std::iota(ellipse_rank_.begin(), ellipse_rank_.end(), 0u);
+  active_ellipses_ = n_ell;
+  ellipse_growing_.assign(n_ell, 4);
+  for (uint32_t e = 0; e < n_ell; ++e) {
+    const Ellipse& el = ellipses_[e];
+    const double ux = std::cos(el.angle), uy = std::sin(el.angle);
+    const auto ix = [](double v) { return static_cast<int32_t>(std::lround(v)); };
+    const int32_t dx = ix(ux * kDirectionScale), dy = ix(uy * kDirectionScale);
+    const int32_t lx = ix(el.cx - el.a * ux), ly = ix(el.cy - el.a * uy);
+    const int32_t rx = ix(el.cx + el.a * ux), ry = ix(el.cy + el.a * uy);
+    const auto len =
+        static_cast<int32_t>(std::max(1.0, std::ceil(options_.ellipse_line_factor * el.a)));
+    search_.Append(OwnerType::kEllipse, e, SearchKind::kEllipseOuterLeft,
+                   DenseLine::Make(lx, ly, -dx, -dy), len);
+    search_.Append(OwnerType::kEllipse, e, SearchKind::kEllipseOuterRight,
+                   DenseLine::Make(rx, ry, dx, dy), len);
+    search_.Append(OwnerType::kEllipse, e, SearchKind::kEllipseInnerLeft,
+                   DenseLine::Make(lx, ly, dx, dy), len);
+    search_.Append(OwnerType::kEllipse, e, SearchKind::kEllipseInnerRight,
+                   DenseLine::Make(rx, ry, -dx, -dy), len);
+    summary_.growable += 4;
+  }
+  summary_.search_lines = search_.Size();
   summary_.lines = n;
+  summary_.ellipses = n_ell;
   summary_.index_bytes = index_.MemoryBytes();
 }
 
@@ -163,8 +223,17 @@ void LineGrouper::Reserve(const LineGroupingCapacity& c) {
   ljct_.Reserve(c.l_junctions);
   tjct_.Reserve(c.t_junctions);
   hits_.reserve(std::max<std::size_t>(64, c.step_hits));
-  const auto search_lines = static_cast<uint32_t>(n * kSearchLinesPerLine);
+  const auto search_lines = static_cast<uint32_t>(n * kSearchLinesPerLine + 4 * c.ellipses);
   search_.Reserve(search_lines);
+  ellipses_.reserve(c.ellipses);
+  ellipse_ids_.reserve(c.ellipses);
+  ellipse_scores_.reserve(c.ellipses);
+  ellipse_rank_.reserve(c.ellipses);
+  ellipse_growing_.reserve(c.ellipses);
+  ejct_.Reserve(c.e_junctions, n, c.ellipses);
+  apex_.Reserve(c.apexes);
+  apex_head_.reserve(n);
+  apex_next_.reserve(2 * static_cast<std::size_t>(c.apexes));
   index_.Reserve(search_lines, c.overflow_words);
 }
 
@@ -175,6 +244,9 @@ LineGroupingCapacity LineGrouper::Used() const {
   c.collinearities = coll_.Size();
   c.l_junctions = ljct_.Size();
   c.t_junctions = tjct_.Size();
+  c.e_junctions = ejct_.Size();
+  c.apexes = apex_.Size();
+  c.ellipses = static_cast<uint32_t>(ellipses_.size());
   c.line_end_links = links_.LinkCount();
   c.step_hits = static_cast<uint32_t>(peak_hits_);
   c.overflow_words = static_cast<uint32_t>(index_.overflow_words());
@@ -210,7 +282,8 @@ uint32_t LineGrouper::PieceAt(uint32_t original, int end) const {
 
 uint64_t LineGrouper::NextRandom() {
   // SplitMix64: tiny, fast and identical on every platform (std distributions are not).
-  uint64_t z = (rng_state_ += 0x9E3779B97F4A7C15ull);
+  uint64_t& state = ellipse_stream_ ? ellipse_rng_state_ : rng_state_;
+  uint64_t z = (state += 0x9E3779B97F4A7C15ull);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
@@ -290,6 +363,15 @@ void LineGrouper::FollowEnd(uint32_t& original, int& end) {
 }
 
 void LineGrouper::Cycle() {
+  if (active_ellipses_ > 0) {
+    // Reference 3.4 step 1: an ellipse with odds #ellipses : #lines (of those still growing),
+    // drawn from the ellipses' own stream.
+    ellipse_stream_ = true;
+    const bool ellipse = active_ == 0 || Uniform() * (active_ + active_ellipses_) >= active_;
+    if (ellipse) EllipseCycle();
+    ellipse_stream_ = false;
+    if (ellipse) return;
+  }
   uint32_t original = rank_[ExpSelect(active_ - 1)];
   int end = ChooseEnd(original);
   FollowEnd(original, end);
@@ -336,6 +418,42 @@ void LineGrouper::Cycle() {
   }
 }
 
+void LineGrouper::EllipseCycle() {
+  const uint32_t e = ellipse_rank_[ExpSelect(active_ellipses_ - 1)];
+  // Reference 3.4 step 6 with quirk 1 fixed: P(LEFT) = n_r / (n_l + n_r), the vertex with
+  // fewer E-junctions preferred as for line ends; then inner or outer with equal chance.
+  const int n_l = 1 + ejct_.count(e, 0), n_r = 1 + ejct_.count(e, 1);
+  const int vertex = static_cast<int>(UniformInt(static_cast<uint32_t>(n_l + n_r))) < n_r ? 0 : 1;
+  const int inner = static_cast<int>(UniformInt(2));
+  // Kind offsets from kEllipseOuterLeft: outer L 0, outer R 1, inner L 2, inner R 3.
+  const int order[4][2] = {{vertex, inner}, {vertex, 1 - inner}, {1 - vertex, inner},
+                           {1 - vertex, 1 - inner}};
+  for (const auto& o : order) {
+    const SearchLineId id(ellipse_base_ + 4 * e + static_cast<uint32_t>(2 * o[1] + o[0]));
+    if (search_.CanGrow(id)) {
+      ellipse_stream_ = false;  // Grow() draws nothing; keep the flag honest for callbacks
+      Grow(id);
+      ellipse_stream_ = true;
+      return;
+    }
+  }
+  ++summary_.idle_cycles;
+  const auto it = std::find(ellipse_rank_.begin(), ellipse_rank_.begin() + active_ellipses_, e);
+  if (it != ellipse_rank_.begin() + active_ellipses_) {
+    std::rotate(it, it + 1, ellipse_rank_.begin() + active_ellipses_);
+    --active_ellipses_;
+  }
+}
+
+void LineGrouper::Exhausted(SearchLineId id) {
+  --summary_.growable;
+  if (search_.owner_type(id) == OwnerType::kEllipse) {
+    --ellipse_growing_[search_.owner(id)];
+  } else {
+    --growing_[search_.owner(id)];
+  }
+}
+
 void LineGrouper::Grow(SearchLineId id) {
   const DenseLine& line = search_.line(id);
   const int32_t k = search_.drawn(id);
@@ -347,8 +465,7 @@ void LineGrouper::Grow(SearchLineId id) {
   const int32_t x = xs[n_px - 1], y = ys[n_px - 1];
   if (x < 0 || y < 0 || x >= width_ || y >= height_) {
     search_.set_limit(id, k);
-    --summary_.growable;
-    --growing_[search_.owner(id)];
+    Exhausted(id);
     return;
   }
   hits_.clear();
@@ -359,10 +476,7 @@ void LineGrouper::Grow(SearchLineId id) {
   }
   peak_hits_ = std::max(peak_hits_, hits_.size());
   search_.set_drawn(id, k + 1);
-  if (!search_.CanGrow(id)) {
-    --summary_.growable;
-    --growing_[search_.owner(id)];
-  }
+  if (!search_.CanGrow(id)) Exhausted(id);
   // All hits of this step, each partner once, in id order (duplicates within one step are
   // skipped, reference 3.2).
   std::sort(hits_.begin(), hits_.end());
@@ -384,7 +498,7 @@ const LineGroupingSummary& LineGrouper::Run(const Budget& budget,
       summary_.stop = StopReason::kCycles;
       break;
     }
-    if (summary_.growable == 0 || active_ == 0) {
+    if (summary_.growable == 0 || (active_ == 0 && active_ellipses_ == 0)) {
       summary_.stop = StopReason::kExhausted;
       break;
     }
@@ -405,6 +519,8 @@ const LineGroupingSummary& LineGrouper::Run(const Budget& budget,
   summary_.collinearities = coll_.Size();
   summary_.l_junctions = ljct_.Size();
   summary_.t_junctions = tjct_.Size();
+  summary_.e_junctions = ejct_.Size();
+  summary_.apexes = apex_.Size();
   summary_.lines = lines_.Size();
   observer_ = nullptr;
   return summary_;
@@ -422,9 +538,13 @@ double LineGrouper::Accidentalness(double x) const {
 
 void LineGrouper::Classify(SearchLineId growing, SearchLineId hit) {
   const SearchKind vi = search_.kind(growing), vj = search_.kind(hit);
-  if (search_.owner_type(growing) != OwnerType::kLine ||
-      search_.owner_type(hit) != OwnerType::kLine) {
-    return;  // E-junctions come with the ellipse stage
+  if (search_.owner_type(growing) == OwnerType::kEllipse) {
+    CreateE(growing, hit);
+    return;
+  }
+  if (search_.owner_type(hit) == OwnerType::kEllipse) {
+    CreateE(hit, growing);
+    return;
   }
   const uint32_t oi = search_.owner(growing), oj = search_.owner(hit);
   if (vj == SearchKind::kEdge) {
@@ -441,7 +561,13 @@ void LineGrouper::OrdinaryJunction(uint32_t i, int ei, uint32_t j, int ej) {
   const Vec a = Dir(i), b = Dir(j);
   const double angle = std::acos(std::min(1.0, std::abs(a.x * b.x + a.y * b.y)));
   if (angle < options_.collinear_angle) {
-    CreateCollinearity(i, ei, j, ej, true);
+    const Vec ti = Tangent(i, ei), tj = Tangent(j, ej);
+    if (ti.x * tj.x + ti.y * tj.y > 0) {
+      // Both tangents point the same way: the lines converge, to a tip (see the header).
+      if (angle >= options_.min_apex_angle) CreateApex(i, ei, j, ej);
+    } else {
+      CreateCollinearity(i, ei, j, ej, true);
+    }
   } else {
     CreateL(i, ei, j, ej, true);
   }
@@ -509,6 +635,79 @@ bool LineGrouper::CreateCollinearity(uint32_t i, int ei, uint32_t j, int ej, boo
   links_.Add(j, ej, {JunctionType::kCollinearity, 0, static_cast<uint8_t>(ei), id.value, i, 0});
   if (inform) Inform(JunctionType::kCollinearity, id.value);
   return true;
+}
+
+void LineGrouper::CreateE(SearchLineId ellipse_line, SearchLineId line) {
+  const uint32_t e = search_.owner(ellipse_line);
+  const uint32_t orig = search_.owner(line);
+  if (ejct_.Has(orig, e)) return;  // at most one per (line, ellipse), reference 4.5
+  const SearchKind k = search_.kind(ellipse_line);
+  const int vertex =
+      k == SearchKind::kEllipseOuterLeft || k == SearchKind::kEllipseInnerLeft ? 0 : 1;
+  const Ellipse& el = ellipses_[e];
+  const Vec u{std::cos(el.angle), std::sin(el.angle)};
+  const double sign = vertex == 0 ? -1.0 : 1.0;
+  const Vec v{el.cx + sign * el.a * u.x, el.cy + sign * el.a * u.y};
+  int end;
+  if (search_.kind(line) == SearchKind::kEdge) {
+    // The line itself: its end nearer to the vertex (reference 4.5).
+    const Vec p0 = Point(PieceAt(orig, 0), 0), p1 = Point(PieceAt(orig, 1), 1);
+    end = std::hypot(p0.x - v.x, p0.y - v.y) <= std::hypot(p1.x - v.x, p1.y - v.y) ? 0 : 1;
+  } else {
+    end = EndOf(search_.kind(line));
+  }
+  const uint32_t piece = PieceAt(orig, end);
+  const Vec p = Point(piece, end), t = Tangent(piece, end);
+  // The end tangent meets the major axis: p + s t = v + g u.
+  const double denom = Cross(t.x, t.y, u.x, u.y);
+  if (std::abs(denom) < std::sin(options_.min_ejunction_angle) || std::abs(denom) < 1e-9) return;
+  const double rx = v.x - p.x, ry = v.y - p.y;
+  const double s = Cross(rx, ry, u.x, u.y) / denom;
+  const double g = Cross(rx, ry, t.x, t.y) / denom;
+  if (s > options_.max_ejunction_gap * el.a || s < -options_.max_ejunction_behind * el.a) return;
+  // The far end lies outside the ellipse: the line leaves it.
+  const Vec f = Point(PieceAt(orig, 1 - end), 1 - end);
+  const double fx = f.x - el.cx, fy = f.y - el.cy;
+  const double fu = (fx * u.x + fy * u.y) / el.a, fv = (-fx * u.y + fy * u.x) / el.b;
+  if (fu * fu + fv * fv <= 1.0) return;
+  const EJunctionId id =
+      ejct_.Append(orig, end, e, vertex, static_cast<float>(p.x + s * t.x),
+                   static_cast<float>(p.y + s * t.y), static_cast<float>(std::abs(s)),
+                   static_cast<float>(std::abs(g)));
+  Inform(JunctionType::kE, id.value);
+}
+
+void LineGrouper::CreateApex(uint32_t i, int ei, uint32_t j, int ej) {
+  const uint32_t oi = original_[i], oj = original_[j];
+  for (uint32_t a = apex_head_[oi]; a != kNone; a = apex_next_[a]) {
+    const ApexId id(a / 2);
+    const uint32_t other = original_[apex_.line(id, 1 - static_cast<int>(a % 2)).value];
+    if (other == oj) return;  // one apex per pair of lines
+  }
+  const Vec ti = Tangent(i, ei), tj = Tangent(j, ej);
+  const double denom = Cross(ti.x, ti.y, tj.x, tj.y);
+  if (std::abs(denom) < 1e-9) return;
+  const Vec pi = Point(i, ei), pj = Point(j, ej);
+  const double rx = pj.x - pi.x, ry = pj.y - pi.y;
+  const double si = Cross(rx, ry, tj.x, tj.y) / denom;
+  const double sj = Cross(rx, ry, ti.x, ti.y) / denom;
+  if (si < -options_.max_behind_px || sj < -options_.max_behind_px) return;
+  const double shorter = std::min(lines_.length(LineId(i)), lines_.length(LineId(j)));
+  const double gap = std::max(si, sj);
+  if (gap > std::max(options_.min_apex_gap_px, options_.max_apex_gap * shorter)) return;
+  const double r = std::max(1.0, gap);
+  const double acc = Accidentalness(2.0 * lines_.Size() * kPi * r * r / area_);
+  const double sig = std::max(-std::log(acc), kMinSig);
+  const uint32_t ls[2] = {i, j};
+  const uint8_t es[2] = {static_cast<uint8_t>(ei), static_cast<uint8_t>(ej)};
+  const ApexId id = apex_.Append(ls, es, static_cast<float>(pi.x + si * ti.x),
+                                 static_cast<float>(pi.y + si * ti.y), static_cast<float>(gap),
+                                 static_cast<float>(acc), static_cast<float>(sig));
+  apex_next_.push_back(apex_head_[oi]);
+  apex_head_[oi] = 2 * id.value;
+  apex_next_.push_back(apex_head_[oj]);
+  apex_head_[oj] = 2 * id.value + 1;
+  Inform(JunctionType::kApex, id.value);
 }
 
 bool LineGrouper::CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform) {
@@ -661,6 +860,9 @@ uint32_t LineGrouper::Split(uint32_t piece, uint32_t edgel) {
       case JunctionType::kT:
         relink(tjct_, TJunctionId(link.junction), 3);
         break;
+      case JunctionType::kE:
+      case JunctionType::kApex:
+        break;  // not in the line-end links
     }
     for (uint32_t q = links_.head(link.partner, link.partner_end); q != LineEndLinks::kNone;
          q = links_.link(q).next) {

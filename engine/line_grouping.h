@@ -14,13 +14,24 @@
 //   (the reference's commented-out rule; quirk 2);
 // - no colour factor (f_col = 1): the low-level stage is grey;
 // - lines are drawn by rank among the original lines; split pieces defer to their original,
-//   which owns the search lines (reference 3.4 step 5, quirk 11).
+//   which owns the search lines (reference 3.4 step 5, quirk 11);
+// - ellipses (when given) register four search lines each (3.3) and take their share of the
+//   cycles (3.4 step 1) from a PRNG stream of their own, so that the lines grow in the same
+//   order with or without them; their vertex choice favours the vertex with FEWER
+//   E-junctions, as for line ends (quirk 1);
+// - an E-junction needs the line to cross the major axis at min_ejunction_angle or more, its
+//   end within max_ejunction_gap of the crossing and its far end outside the ellipse;
+// - two line ends whose tangents converge at less than the collinearity angle to a point in
+//   front of both (the reference drops them: not collinear, since the tangents do not face
+//   each other, and not an L) form an apex, the tip of a cone; apexes have no links, so the
+//   growth policy and the closures do not see them.
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <vector>
 
+#include "engine/ellipses.h"
 #include "engine/junctions.h"
 #include "engine/lines.h"
 #include "engine/low_level.h"
@@ -44,6 +55,24 @@ struct LineGroupingOptions {
   // Hops along connected junctions per cycle at most (reference 3.4 step 4 has no bound; the
   // bound only guards against cycling forever on a closed chain).
   int max_hops = 32;
+  // Ellipse search lines are this multiple of the semi-major axis long (reference 3.3: a/2).
+  double ellipse_line_factor = 0.5;
+  // E-junctions: the line meets the major axis at this angle (rad) or more -- the cone's
+  // geometry check (reference 9.3) allows sides up to 1.3 rad from the axis normal, i.e.
+  // pi/2 - 1.3 = 0.27 rad from the axis.
+  double min_ejunction_angle = 0.27;
+  // The line's end lies at most this multiple of the semi-major axis before the crossing
+  // (the tangents of lines far away cross the axis everywhere) and at most
+  // max_ejunction_behind of it past the crossing (a line through the ellipse is no side).
+  double max_ejunction_gap = 1.0;
+  double max_ejunction_behind = 0.25;
+  // Apexes: the two lines converge at min_apex_angle (rad) or more -- below it they are the
+  // parallel sides of a cylinder or a band -- and their ends lie at most
+  // max(min_apex_gap_px, max_apex_gap x the shorter line's length) before the tip (a
+  // rendered cone's sides stop 1-4 px short of its 1-px tip).
+  double min_apex_angle = 0.05;
+  double min_apex_gap_px = 4.0;
+  double max_apex_gap = 0.2;
   Status Validate() const;
 };
 
@@ -68,7 +97,10 @@ struct LineGroupingSummary {
   uint32_t collinearities = 0;
   uint32_t l_junctions = 0;
   uint32_t t_junctions = 0;
+  uint32_t e_junctions = 0;
+  uint32_t apexes = 0;
   uint32_t lines = 0;  // after splits
+  uint32_t ellipses = 0;  // registered (unmasked ellipses of the frame)
   uint32_t splits = 0;
   uint32_t search_lines = 0;
   uint32_t growable = 0;  // search lines that can still grow
@@ -90,6 +122,10 @@ struct LineGroupingCapacity {
   uint32_t collinearities = 0;
   uint32_t l_junctions = 0;
   uint32_t t_junctions = 0;
+  uint32_t e_junctions = 0;
+  uint32_t apexes = 0;
+  // Unmasked ellipses per frame (4 search lines each).
+  uint32_t ellipses = 0;
   // Junction links of all line ends (2 per collinearity and L-junction, 3 per T-junction).
   uint32_t line_end_links = 0;
   // Search lines hit by one growth step (before duplicates are dropped).
@@ -112,8 +148,11 @@ class LineGrouper {
  public:
   // Copies the frame's lines and registers their search lines. Edgels are read from
   // `segments` (for refitting split pieces), which must outlive the grouper's use.
+  // `ellipses` (optional): the frame's ellipses; the unmasked ones register their search
+  // lines, in the store's rank order. It need not outlive Prepare().
   void Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
-               const LowLevelSummary& low_level, const LineGroupingOptions& options);
+               const LowLevelSummary& low_level, const LineGroupingOptions& options,
+               const EllipseStore* ellipses = nullptr);
 
   // Grows until the budget is spent or nothing can grow. Cycles count across calls.
   const LineGroupingSummary& Run(const Budget& budget, const JunctionObserver& observer = {});
@@ -129,6 +168,16 @@ class LineGrouper {
   const CollinearityStore& collinearities() const { return coll_; }
   const LJunctionStore& l_junctions() const { return ljct_; }
   const TJunctionStore& t_junctions() const { return tjct_; }
+  const EJunctionStore& e_junctions() const { return ejct_; }
+  const ApexStore& apexes() const { return apex_; }
+  // Registered ellipses: geometry and the id in the frame's EllipseStore.
+  uint32_t ellipse_count() const { return static_cast<uint32_t>(ellipses_.size()); }
+  const Ellipse& ellipse(uint32_t e) const { return ellipses_[e]; }
+  EllipseId ellipse_id(uint32_t e) const { return ellipse_ids_[e]; }
+  float ellipse_score(uint32_t e) const { return ellipse_scores_[e]; }
+  // The piece of an original line at its end (0 = START: the original itself; 1 = END: the
+  // last piece of its split chain).
+  uint32_t PieceAt(uint32_t original, int end) const;
   const SearchLineStore& search_lines() const { return search_; }
   const LineEndLinks& links() const { return links_; }
   const EdgeSegmentStore& segments() const { return *segments_; }
@@ -145,7 +194,6 @@ class LineGrouper {
   Vec Point(uint32_t line, int end) const;
   Vec Dir(uint32_t line) const;
   Vec Tangent(uint32_t line, int end) const;  // outward unit tangent at the end
-  uint32_t PieceAt(uint32_t original, int end) const;
 
   // Growth policy.
   uint64_t NextRandom();
@@ -155,7 +203,9 @@ class LineGrouper {
   int ChooseEnd(uint32_t original);
   void FollowEnd(uint32_t& original, int& end);
   void Cycle();
+  void EllipseCycle();
   void Grow(SearchLineId id);
+  void Exhausted(SearchLineId id);  // the search line can grow no more
 
   // Junctions.
   void Classify(SearchLineId growing, SearchLineId hit);
@@ -163,6 +213,8 @@ class LineGrouper {
   bool CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform);
   void CreateT(uint32_t pole_original, int pole_end, uint32_t bar_original);
   void OrdinaryJunction(uint32_t i, int ei, uint32_t j, int ej);
+  void CreateE(SearchLineId ellipse_line, SearchLineId line);
+  void CreateApex(uint32_t i, int ei, uint32_t j, int ej);
   uint32_t Split(uint32_t piece, uint32_t edgel);
   void Refit(uint32_t line);
   double Accidentalness(double x) const;  // 1 - exp(-x), clamped to [tiny, 1]
@@ -186,7 +238,19 @@ class LineGrouper {
   CollinearityStore coll_;
   LJunctionStore ljct_;
   TJunctionStore tjct_;
+  EJunctionStore ejct_;
+  ApexStore apex_;
+  std::vector<uint32_t> apex_head_, apex_next_;  // per original line / per apex end (2 a + k)
   LineEndLinks links_;
+  std::vector<Ellipse> ellipses_;
+  std::vector<EllipseId> ellipse_ids_;
+  std::vector<float> ellipse_scores_;
+  uint32_t ellipse_base_ = 0;  // search-line id of ellipse 0's first search line
+  std::vector<uint32_t> ellipse_rank_;  // registered ellipses; the first active_ellipses_ grow
+  uint32_t active_ellipses_ = 0;
+  std::vector<uint8_t> ellipse_growing_;  // per ellipse: its search lines that can still grow
+  uint64_t ellipse_rng_state_ = 0;
+  bool ellipse_stream_ = false;  // NextRandom() draws from ellipse_rng_state_
   std::vector<SearchLineId> hits_;
   std::size_t peak_hits_ = 0;  // the most hits_ held since Prepare()
   uint64_t rng_state_ = 0;

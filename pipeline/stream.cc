@@ -63,7 +63,7 @@ void StreamProcessor::WarmUp() {
   for (Frame& f : pool_) {
     RunLowLevel(ViewOf(gray), options_.low_level, impl_->executor, f.low_level);
     const LowLevelFrame& ll = f.low_level;
-    f.gestalts.Prepare(ll.lines(), ll.segments(), ll.summary(), options_.gestalts);
+    f.gestalts.Prepare(ll, options_.gestalts);
     f.gestalts.Run(Budget::Cycles(kWarmUpCycles));
   }
 }
@@ -137,7 +137,7 @@ void StreamProcessor::Compute(Frame& frame) {
     frame.detect_ms = MsSince(start);
     const auto group_start = std::chrono::steady_clock::now();
     const LowLevelFrame& ll = frame.low_level;
-    frame.gestalts.Prepare(ll.lines(), ll.segments(), ll.summary(), options_.gestalts);
+    frame.gestalts.Prepare(ll, options_.gestalts);
     Budget budget = options_.budget;
     if (budget.ms >= 0) {
       // What is left of the frame's budget after the low-level stage and Prepare().

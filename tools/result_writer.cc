@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <type_traits>
 
+#include "engine/ext_ellipses.h"
 #include "pipeline/media.h"
 
 namespace gestalt {
@@ -192,8 +193,129 @@ nlohmann::json ShapesJson(const GestaltTree& tree) {
                    {"cube_id", i},
                    {"parts", CubePartsJson(cubes, id)}});
   }
+  const LineGrouper& g = tree.grouper();
+  // Side lines as ids of gestalts.lines (the pieces at the attached ends), caps and bases as
+  // ids of gestalts.ellipses (the grouper registers the unmasked ellipses in that order).
+  const auto piece = [&](uint32_t original) -> nlohmann::json {
+    if (original == CylinderId::kInvalid) return nullptr;
+    return g.PieceAt(original, 0);
+  };
+  const auto ellipse_json = [](uint32_t e) -> nlohmann::json {
+    if (e == CylinderId::kInvalid) return nullptr;
+    return e;
+  };
+  const CylinderStore& cyl = tree.cylinders();
+  std::vector<uint32_t> cyl_order;
+  for (uint32_t i = 0; i < cyl.Size(); ++i) {
+    if (!cyl.masked(CylinderId(i))) cyl_order.push_back(i);
+  }
+  std::stable_sort(cyl_order.begin(), cyl_order.end(), [&](uint32_t a, uint32_t b) {
+    return cyl.sig(CylinderId(a)) > cyl.sig(CylinderId(b));
+  });
+  for (uint32_t i : cyl_order) {
+    const CylinderId id(i);
+    out.push_back({{"type", "cylinder"},
+                   {"score", cyl.sig(id)},
+                   {"outline", PointsJson(cyl.Outline(id))},
+                   {"kind", cyl.kind(id) == CylinderKind::kTwoCaps ? "two_caps" : "one_cap"},
+                   {"cylinder_id", i},
+                   {"parts",
+                    {{"ellipses", {ellipse_json(cyl.ellipse(id, 0)), ellipse_json(cyl.ellipse(id, 1))}},
+                     {"sides", {piece(cyl.side(id, 0)), piece(cyl.side(id, 1))}}}}});
+  }
+  const ConeStore& cones = tree.cones();
+  std::vector<uint32_t> cone_order;
+  for (uint32_t i = 0; i < cones.Size(); ++i) {
+    if (!cones.masked(ConeId(i))) cone_order.push_back(i);
+  }
+  std::stable_sort(cone_order.begin(), cone_order.end(), [&](uint32_t a, uint32_t b) {
+    return cones.sig(ConeId(a)) > cones.sig(ConeId(b));
+  });
+  for (uint32_t i : cone_order) {
+    const ConeId id(i);
+    out.push_back({{"type", "cone"},
+                   {"score", cones.sig(id)},
+                   {"outline", PointsJson(cones.Outline(id))},
+                   {"apex", PointJson(cones.apex(id))},
+                   {"kind", cones.kind(id) == ConeKind::kEllipseBase ? "ellipse_base" : "drawn_base"},
+                   {"cone_id", i},
+                   {"parts",
+                    {{"ellipse", ellipse_json(cones.ellipse(id))},
+                     {"sides", {piece(cones.side(id, 0)), piece(cones.side(id, 1))}}}}});
+  }
   return out;
 }
+
+namespace {
+nlohmann::json EllipseJson(const Ellipse& e) {
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  return {Round2(e.cx), Round2(e.cy), Round2(e.a), Round2(e.b), Round2(e.angle * kDeg)};
+}
+
+void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
+  const LineGrouper& g = tree.grouper();
+  const EJunctionStore& ej = g.e_junctions();
+  nlohmann::json ejs = nlohmann::json::array();
+  for (uint32_t i = 0; i < ej.Size(); ++i) {
+    const EJunctionId id(i);
+    ejs.push_back({{"point", PointJson({ej.x(id), ej.y(id)})},
+                   {"line", g.PieceAt(ej.line(id), ej.end(id))},
+                   {"line_end", ej.end(id) == 0 ? "start" : "end"},
+                   {"ellipse", ej.ellipse(id)},
+                   {"vertex", ej.vertex(id) == 0 ? "left" : "right"},
+                   {"gap", {Round2(ej.gap_line(id)), Round2(ej.gap_axis(id))}}});
+  }
+  // Extended ellipses (reference 9.1): per ellipse with E-junctions, its E-junctions and the
+  // far end of each attached line's collinearity chain.
+  nlohmann::json ext = nlohmann::json::array();
+  for (uint32_t e = 0; e < g.ellipse_count(); ++e) {
+    nlohmann::json attached = nlohmann::json::array();
+    for (EJunctionId j = ej.first_of_ellipse(e); j.valid(); j = ej.next_of_ellipse(j)) {
+      const ChainEnd far = ChainFar(g, ej.line(j), ej.end(j));
+      attached.push_back(
+          {{"e_junction", j.value}, {"chain_lines", far.lines}, {"far_point", PointJson(far.point)}});
+    }
+    if (attached.empty()) continue;
+    ext.push_back({{"ellipse", e}, {"attached", std::move(attached)}});
+  }
+  const ApexStore& ap = g.apexes();
+  nlohmann::json aps = nlohmann::json::array();
+  for (uint32_t i = 0; i < ap.Size(); ++i) {
+    const ApexId id(i);
+    aps.push_back({{"point", PointJson({ap.x(id), ap.y(id)})},
+                   {"lines", {ap.line(id, 0).value, ap.line(id, 1).value}},
+                   {"gap", Round2(ap.gap(id))}});
+  }
+  const CylinderStore& cyl = tree.cylinders();
+  nlohmann::json cs = nlohmann::json::array();
+  for (uint32_t i = 0; i < cyl.Size(); ++i) {
+    const CylinderId id(i);
+    cs.push_back({{"kind", cyl.kind(id) == CylinderKind::kTwoCaps ? "two_caps" : "one_cap"},
+                  {"caps", {EllipseJson(cyl.cap(id, 0)), EllipseJson(cyl.cap(id, 1))}},
+                  {"geometry", Round2(cyl.geometry(id))},
+                  {"far_support", Round2(cyl.far_support(id))},
+                  {"sig", cyl.sig(id)},
+                  {"masked_by", MaskedJson(cyl.masked_by(id))}});
+  }
+  const ConeStore& cones = tree.cones();
+  nlohmann::json cn = nlohmann::json::array();
+  for (uint32_t i = 0; i < cones.Size(); ++i) {
+    const ConeId id(i);
+    cn.push_back({{"kind", cones.kind(id) == ConeKind::kEllipseBase ? "ellipse_base" : "drawn_base"},
+                  {"apex", PointJson(cones.apex(id))},
+                  {"base", EllipseJson(cones.base(id))},
+                  {"base_support", Round2(cones.base_support(id))},
+                  {"asymmetry", Round2(cones.asymmetry(id))},
+                  {"sig", cones.sig(id)},
+                  {"masked_by", MaskedJson(cones.masked_by(id))}});
+  }
+  gestalts["e_junctions"] = std::move(ejs);
+  gestalts["ext_ellipses"] = std::move(ext);
+  gestalts["apexes"] = std::move(aps);
+  gestalts["cylinders"] = std::move(cs);
+  gestalts["cones"] = std::move(cn);
+}
+}  // namespace
 
 void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
   const ClosureStore& closures = tree.closures();
@@ -260,6 +382,7 @@ void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
   gestalts["rectangles"] = std::move(rs);
   gestalts["flaps"] = std::move(fs);
   gestalts["cubes"] = std::move(cs);
+  AddCurvedGestaltsJson(tree, gestalts);
 }
 
 Status WriteJson(const std::filesystem::path& path, const nlohmann::json& doc) {
@@ -428,6 +551,24 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
     }
   }
   std::string shape_label = "cubes (" + std::to_string(shown) + "; yellow: 3 faces, blue: 2 faces)";
+  int curved = 0;
+  const CylinderStore& cyl = tree.cylinders();
+  for (uint32_t i = 0; i < cyl.Size(); ++i) {
+    const CylinderId id(i);
+    if (cyl.masked(id)) continue;
+    ++curved;
+    DrawPolygon(shapes, cyl.Outline(id), cv::Scalar(0, 200, 0), 2);
+    for (int k = 0; k < 2; ++k) DrawEllipse(shapes, cyl.cap(id, k), cv::Scalar(0, 200, 0), 1);
+  }
+  const ConeStore& cones = tree.cones();
+  for (uint32_t i = 0; i < cones.Size(); ++i) {
+    const ConeId id(i);
+    if (cones.masked(id)) continue;
+    ++curved;
+    DrawPolygon(shapes, cones.Outline(id), cv::Scalar(0, 140, 255), 2);
+    DrawEllipse(shapes, cones.base(id), cv::Scalar(0, 140, 255), 1);
+  }
+  shape_label += ", cylinders (green) and cones (orange): " + std::to_string(curved);
   if (low_level != nullptr) {
     const EllipseStore& es = low_level->ellipses();
     int ellipses = 0;

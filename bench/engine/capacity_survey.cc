@@ -46,6 +46,9 @@ const Field kFields[] = {
     {"line_end_links", nullptr, &gestalt::LineGroupingCapacity::line_end_links},
     {"step_hits", nullptr, &gestalt::LineGroupingCapacity::step_hits},
     {"overflow_words", nullptr, &gestalt::LineGroupingCapacity::overflow_words},
+    {"e_junctions", nullptr, &gestalt::LineGroupingCapacity::e_junctions},
+    {"apexes", nullptr, &gestalt::LineGroupingCapacity::apexes},
+    {"ellipses", nullptr, &gestalt::LineGroupingCapacity::ellipses},
     {"closures", &GestaltCapacity::closures},
     {"closure_steps", &GestaltCapacity::closure_steps},
     {"closure_lines", &GestaltCapacity::closure_lines},
@@ -56,6 +59,8 @@ const Field kFields[] = {
     {"cubes", &GestaltCapacity::cubes},
     {"cube_keys", &GestaltCapacity::cube_keys},
     {"cube_candidates", &GestaltCapacity::cube_candidates},
+    {"cylinders", &GestaltCapacity::cylinders},
+    {"cones", &GestaltCapacity::cones},
 };
 constexpr std::size_t kFieldCount = sizeof(kFields) / sizeof(kFields[0]);
 
@@ -126,7 +131,7 @@ int main(int argc, char** argv) {
       const int64_t ll =
           Count([&] { gestalt::RunLowLevelSerial(gestalt::ViewOf(gray), {}, frame); });
       const int64_t n = Count([&] {
-        tree.Prepare(frame.lines(), frame.segments(), frame.summary(), options);
+        tree.Prepare(frame, options);
         longest_ms = std::max(longest_ms, tree.Run(budget).elapsed_ms);
       });
       const GestaltCapacity used = tree.Used();

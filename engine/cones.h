@@ -1,0 +1,119 @@
+// Cones (reference vs3-algorithms.md 9.3): a base ellipse, an apex, and two side lines from
+// the apex to the base's vertices. Two ways:
+//  1. Ellipse base (the reference): two side lines (or collinearity chains) attached to
+//     different vertices of one ellipse by E-junctions whose far ends meet -- the chains' far
+//     ends lie within the apex gap of their lines' intersection (the reference asks for an
+//     L-junction there; thin cones meet at an angle below the collinearity angle, where the
+//     reference makes no junction at all). Triggered by a new E-junction.
+//  2. Drawn base (ours): a tip -- an apex junction, or an L-junction for wide cones -- whose
+//     two side chains are of similar length (min_side_balance) and whose far ends are joined
+//     by the front half of a base ellipse, found on the edge map: the flattest half-ellipse
+//     over the chord between the far ends, bulging away from the apex, with an edgel within
+//     1 px along min_base_support of it. The rendered cones' bases are 7-12 px wide and 1.3-4 px
+//     deep at VGA (shared/data/synth ground truth): too small for the ellipse stage, which
+//     stops at a perimeter of 45 px. Triggered by a new apex or L-junction.
+// Both ways: the reference's geometry check -- the apex outside the circle through the base
+// vertices, each side within max_fold (folded) of the base axis' normal, and the two unfolded
+// angles within max_asymmetry of each other. Quirk 5 fixed: sig rewards symmetry,
+//   sig = evidence x (1 - |theta0 - theta1| / max_asymmetry),
+// with evidence in pixels (the base's supported perimeter plus the two side lengths). Way 1's
+// base is the ellipse; reference "a < 10 px" is min_ellipse_a. Masking (reference): cone i is
+// masked by the strongest unmasked stronger cone j whose base centre lies within i's height
+// (the distance from i's base centre to its apex).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "engine/ext_ellipses.h"
+#include "engine/geometry.h"
+#include "engine/line_grouping.h"
+
+namespace gestalt {
+
+using ConeId = TypedId<struct ConeTag>;
+
+struct ConeOptions {
+  // Reference 9.3 rejects base ellipses with a < 10 px; ours reach down to the ellipse
+  // stage's smallest (perimeter 45 px, a >= 7 px), so the bound is that of the stage.
+  double min_ellipse_a = 5.0;
+  double max_fold = 1.3;       // reference 9.3 (rad)
+  double max_asymmetry = 0.3;  // reference 9.3 (rad)
+  // Way 2: the shorter side chain is at least this fraction of the longer (an isosceles
+  // silhouette; perspective on the rendered scenes keeps it above 0.85).
+  double min_side_balance = 0.6;
+  // Way 2: the base half-ellipse (see above) must be covered along this fraction of it.
+  double min_base_support = 0.6;
+  // Way 2: base depths tried, up to this fraction of the base's half-width (a camera at most
+  // 30 degrees above the base plane: b / a = sin 30).
+  double max_base_depth = 0.5;
+  // Way 2: the base is at least this wide (px): below it, any two close line ends would do.
+  double min_base_px = 6.0;
+  // Way 1: the chains' far ends lie within max(min_apex_gap_px, max_apex_gap x side) of the
+  // apex (as the grouper's apex junctions, LineGroupingOptions).
+  double min_apex_gap_px = 4.0;
+  double max_apex_gap = 0.2;
+};
+
+enum class ConeKind : uint8_t { kEllipseBase = 0, kDrawnBase = 1 };
+
+class ConeStore {
+ public:
+  void Clear();
+  void Reserve(std::size_t n);
+  ConeId Append(ConeKind kind, Vec2 apex, const Ellipse& base, uint32_t ellipse, uint32_t side0,
+                uint32_t side1, float base_support, float asymmetry, float sig);
+  uint32_t Size() const { return static_cast<uint32_t>(sig_.size()); }
+  ConeKind kind(ConeId c) const { return kind_[c.value]; }
+  Vec2 apex(ConeId c) const { return apex_[c.value]; }
+  const Ellipse& base(ConeId c) const { return base_[c.value]; }
+  // The grouper's ellipse index of the base (kDrawnBase: ConeId::kInvalid).
+  uint32_t ellipse(ConeId c) const { return ellipse_[c.value]; }
+  uint32_t side(ConeId c, int k) const { return side_[k][c.value]; }  // original line ids
+  float base_support(ConeId c) const { return base_support_[c.value]; }
+  float asymmetry(ConeId c) const { return asymmetry_[c.value]; }
+  float sig(ConeId c) const { return sig_[c.value]; }
+  ConeId masked_by(ConeId c) const { return masked_by_[c.value]; }
+  bool masked(ConeId c) const { return masked_by_[c.value].valid(); }
+  void set_masked_by(ConeId c, ConeId by) { masked_by_[c.value] = by; }
+  // Convex hull of the apex and the base ellipse (32 points).
+  std::vector<Vec2> Outline(ConeId c) const;
+  std::vector<std::size_t> ColumnSizes() const;
+
+ private:
+  std::vector<ConeKind> kind_;
+  std::vector<Vec2> apex_;
+  std::vector<Ellipse> base_;
+  std::vector<uint32_t> ellipse_;
+  std::array<std::vector<uint32_t>, 2> side_;
+  std::vector<float> base_support_, asymmetry_, sig_;
+  std::vector<ConeId> masked_by_;
+};
+
+class ConeFormer {
+ public:
+  void Prepare(const ConeOptions& options, const uint8_t* edges, int width, int height);
+  void Reserve(uint32_t cones);
+  // New junctions; the cones they complete go to the store and their ids to `out` (cleared
+  // first). `tip` is an apex or an L-junction: lines (pieces) with their ends at the tip.
+  void OnEJunction(const LineGrouper& g, EJunctionId j, std::vector<ConeId>& out);
+  void OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0, uint32_t line1, int end1,
+             std::vector<ConeId>& out);
+  const ConeStore& cones() const { return store_; }
+
+ private:
+  // The reference's geometry check for base vertices v0, v1 and the apex: the asymmetry
+  // |theta0 - theta1|, or a negative value when it fails.
+  double Asymmetry(Vec2 v0, Vec2 v1, Vec2 apex) const;
+  bool Known(uint32_t ellipse, uint32_t s0, uint32_t s1) const;
+  void Mask();
+
+  ConeOptions options_;
+  const uint8_t* edges_ = nullptr;
+  int width_ = 0, height_ = 0;
+  ConeStore store_;
+  std::vector<uint32_t> order_;
+};
+
+}  // namespace gestalt

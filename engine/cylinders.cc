@@ -1,0 +1,259 @@
+#include "engine/cylinders.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace gestalt {
+namespace {
+
+constexpr double kHalfPi = 1.5707963267948966;
+constexpr int kOutlinePoints = 32;  // per cap: the hull is within 0.5 % of the true curve
+
+// Angle between the directions of a and b, in [0, pi] (directed).
+double DirectedAngle(Vec2 a, Vec2 b) {
+  const double c = Dot(Normalized(a), Normalized(b));
+  return std::acos(std::clamp(c, -1.0, 1.0));
+}
+
+}  // namespace
+
+void CylinderStore::Clear() {
+  kind_.clear();
+  for (int k = 0; k < 2; ++k) {
+    cap_[k].clear();
+    ellipse_[k].clear();
+    side_[k].clear();
+  }
+  geometry_.clear();
+  far_support_.clear();
+  sig_.clear();
+  masked_by_.clear();
+}
+
+void CylinderStore::Reserve(std::size_t n) {
+  kind_.reserve(n);
+  for (int k = 0; k < 2; ++k) {
+    cap_[k].reserve(n);
+    ellipse_[k].reserve(n);
+    side_[k].reserve(n);
+  }
+  geometry_.reserve(n);
+  far_support_.reserve(n);
+  sig_.reserve(n);
+  masked_by_.reserve(n);
+}
+
+CylinderId CylinderStore::Append(CylinderKind kind, const Ellipse& cap0, const Ellipse& cap1,
+                                 uint32_t ellipse0, uint32_t ellipse1, uint32_t side0,
+                                 uint32_t side1, float geometry, float far_support, float sig) {
+  const CylinderId id(Size());
+  kind_.push_back(kind);
+  cap_[0].push_back(cap0);
+  cap_[1].push_back(cap1);
+  ellipse_[0].push_back(ellipse0);
+  ellipse_[1].push_back(ellipse1);
+  side_[0].push_back(side0);
+  side_[1].push_back(side1);
+  geometry_.push_back(geometry);
+  far_support_.push_back(far_support);
+  sig_.push_back(sig);
+  masked_by_.push_back(CylinderId());
+  return id;
+}
+
+std::vector<Vec2> CylinderStore::Outline(CylinderId c) const {
+  std::vector<Vec2> p;
+  p.reserve(2 * kOutlinePoints);
+  for (int k = 0; k < 2; ++k) {
+    for (int i = 0; i < kOutlinePoints; ++i) {
+      p.push_back(EllipsePoint(cap(c, k), kCurveTwoPi * i / kOutlinePoints));
+    }
+  }
+  return ConvexHull(std::move(p));
+}
+
+std::vector<std::size_t> CylinderStore::ColumnSizes() const {
+  return {kind_.size(),      cap_[0].size(),     cap_[1].size(), ellipse_[0].size(),
+          ellipse_[1].size(), side_[0].size(),    side_[1].size(), geometry_.size(),
+          far_support_.size(), sig_.size(),       masked_by_.size()};
+}
+
+void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edges, int width,
+                             int height) {
+  options_ = options;
+  edges_ = edges;
+  width_ = width;
+  height_ = height;
+  store_.Clear();
+}
+
+void CylinderFormer::Reserve(uint32_t cylinders) {
+  store_.Reserve(cylinders);
+  order_.reserve(cylinders);
+}
+
+double CylinderFormer::Geometry(const std::array<Vec2, 2>& va, const std::array<Vec2, 2>& vb,
+                                Vec2 axis_a, Vec2 axis_b, double a_a, double a_b) const {
+  const Vec2 s0 = vb[0] - va[0], s1 = vb[1] - va[1];
+  const double l0 = Norm(s0), l1 = Norm(s1);
+  if (l0 < 1 || l1 < 1) return -1;
+  for (const double l : {l0, l1}) {
+    for (const double a : {a_a, a_b}) {
+      const double r = l / (2 * a);
+      if (r < options_.min_side_ratio || r > options_.max_side_ratio) return -1;
+    }
+  }
+  double angles[6];
+  angles[0] = UndirectedAngle(axis_a, axis_b);  // alpha
+  angles[1] = DirectedAngle(s0, s1);            // beta: both sides run the same way
+  int k = 2;
+  for (const Vec2 axis : {axis_a, axis_b}) {
+    for (const Vec2 s : {s0, s1}) angles[k++] = kHalfPi - UndirectedAngle(axis, s);  // gamma
+  }
+  double sum = 0;
+  for (const double x : angles) {
+    if (x > options_.max_angle) return -1;
+    sum += x;
+  }
+  return sum;
+}
+
+bool CylinderFormer::Known(uint32_t e0, uint32_t e1, uint32_t s0, uint32_t s1) const {
+  for (uint32_t c = 0; c < store_.Size(); ++c) {
+    const CylinderId id(c);
+    const uint32_t f0 = store_.ellipse(id, 0), f1 = store_.ellipse(id, 1);
+    if (e1 != CylinderId::kInvalid) {
+      // Two caps: one cylinder per pair of ellipses (the reference adds shared lines to it).
+      if ((f0 == e0 && f1 == e1) || (f0 == e1 && f1 == e0)) return true;
+    } else if (f0 == e0 && f1 == CylinderId::kInvalid) {
+      const uint32_t t0 = store_.side(id, 0), t1 = store_.side(id, 1);
+      if ((t0 == s0 && t1 == s1) || (t0 == s1 && t1 == s0)) return true;
+    }
+  }
+  return false;
+}
+
+void CylinderFormer::OnEJunction(const LineGrouper& g, EJunctionId j,
+                                 std::vector<CylinderId>& out) {
+  out.clear();
+  const EJunctionStore& ej = g.e_junctions();
+  const uint32_t e = ej.ellipse(j);
+  // Way 1: an E-junction of another ellipse at the far end of this one's side chain (on the
+  // chain's last line, or on this line itself).
+  const ChainEnd far = ChainFar(g, ej.line(j), ej.end(j));
+  const uint32_t far_line = g.original(LineId(far.piece)).value;
+  for (const uint32_t line : {ej.line(j), far_line}) {
+    const int want_end = line == ej.line(j) ? 1 - ej.end(j) : far.end;
+    for (EJunctionId k = ej.first_of_line(line); k.valid(); k = ej.next_of_line(k)) {
+      if (ej.ellipse(k) != e && ej.end(k) == want_end) TryTwoCaps(g, j, k, out);
+    }
+    if (far_line == ej.line(j)) break;
+  }
+  // Way 2: a side at the other vertex of the same ellipse.
+  if (options_.one_cap) {
+    for (EJunctionId k = ej.first_of_ellipse(e); k.valid(); k = ej.next_of_ellipse(k)) {
+      if (k != j && ej.vertex(k) != ej.vertex(j) && ej.line(k) != ej.line(j)) {
+        TryOneCap(g, j, k, out);
+      }
+    }
+  }
+  if (!out.empty()) Mask();
+}
+
+void CylinderFormer::TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId b,
+                                std::vector<CylinderId>& out) {
+  const EJunctionStore& ej = g.e_junctions();
+  const uint32_t ea = ej.ellipse(a), eb = ej.ellipse(b);
+  if (Known(ea, eb, 0, 0)) return;
+  const Ellipse& ca = g.ellipse(ea);
+  const Ellipse& cb = g.ellipse(eb);
+  // The shared line joins vertex(a) of ea to vertex(b) of eb; the other vertices match too.
+  const int va = ej.vertex(a), vb = ej.vertex(b);
+  const std::array<Vec2, 2> pa = {EllipseVertex(ca, va), EllipseVertex(ca, 1 - va)};
+  const std::array<Vec2, 2> pb = {EllipseVertex(cb, vb), EllipseVertex(cb, 1 - vb)};
+  const double geometry = Geometry(pa, pb, EllipseAxis(ca), EllipseAxis(cb), ca.a, cb.a);
+  if (geometry < 0) return;
+  const double sides = Distance(pa[0], pb[0]) + Distance(pa[1], pb[1]);
+  const double evidence = g.ellipse_score(ea) + g.ellipse_score(eb) + sides;
+  const double sig = evidence * (1 - geometry / (6 * options_.max_angle));
+  out.push_back(store_.Append(CylinderKind::kTwoCaps, ca, cb, ea, eb, ej.line(a),
+                              CylinderId::kInvalid, static_cast<float>(geometry), 1.0f,
+                              static_cast<float>(sig)));
+}
+
+void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId b,
+                               std::vector<CylinderId>& out) {
+  const EJunctionStore& ej = g.e_junctions();
+  const uint32_t e = ej.ellipse(a);
+  if (Known(e, CylinderId::kInvalid, ej.line(a), ej.line(b))) return;
+  const Ellipse& cap = g.ellipse(e);
+  // Side k runs from vertex k to the far end of its chain.
+  EJunctionId at[2] = {a, b};
+  if (ej.vertex(a) != 0) std::swap(at[0], at[1]);
+  std::array<Vec2, 2> v, f;
+  for (int k = 0; k < 2; ++k) {
+    v[k] = EllipseVertex(cap, k);
+    f[k] = ChainFar(g, ej.line(at[k]), ej.end(at[k])).point;
+  }
+  const Vec2 s0 = f[0] - v[0], s1 = f[1] - v[1];
+  const double l0 = Norm(s0), l1 = Norm(s1);
+  if (std::min(l0, l1) < options_.min_side_balance * std::max(l0, l1)) return;
+  if (Distance(f[0], f[1]) < options_.min_far_cap_ratio * 2 * cap.a) return;
+  // Both sides must run the same way and square to the axis (checked on the sides as found),
+  // then the far cap is the near one moved along the longer side.
+  const Vec2 axis = EllipseAxis(cap);
+  if (DirectedAngle(s0, s1) > options_.max_angle) return;
+  const Vec2 d = l0 >= l1 ? s0 : s1;
+  const std::array<Vec2, 2> vf = {v[0] + d, v[1] + d};
+  double geometry = Geometry(v, vf, axis, axis, cap.a, cap.a);
+  if (geometry < 0) return;
+  for (const Vec2 s : {s0, s1}) {
+    const double gamma = kHalfPi - UndirectedAngle(axis, s);
+    if (gamma > options_.max_angle) return;
+  }
+  geometry += DirectedAngle(s0, s1);
+  Ellipse far = cap;
+  far.cx += d.x;
+  far.cy += d.y;
+  const double support = HalfEllipseSupport(edges_, width_, height_, far, d);
+  if (support < options_.min_far_support) return;
+  const double rim = support * 3.14159265358979323846 * std::sqrt((far.a * far.a + far.b * far.b) / 2);
+  const double evidence = g.ellipse_score(e) + rim + l0 + l1;
+  const double sig = evidence * std::max(0.0, 1 - geometry / (6 * options_.max_angle));
+  out.push_back(store_.Append(CylinderKind::kOneCap, cap, far, e, CylinderId::kInvalid,
+                              ej.line(at[0]), ej.line(at[1]), static_cast<float>(geometry),
+                              static_cast<float>(support), static_cast<float>(sig)));
+}
+
+void CylinderFormer::Mask() {
+  const uint32_t n = store_.Size();
+  order_.resize(n);
+  std::iota(order_.begin(), order_.end(), 0u);
+  std::sort(order_.begin(), order_.end(), [&](uint32_t x, uint32_t y) {
+    const float sx = store_.sig(CylinderId(x)), sy = store_.sig(CylinderId(y));
+    return sx != sy ? sx > sy : x < y;
+  });
+  const auto centre = [&](CylinderId c) {
+    const Ellipse &a = store_.cap(c, 0), &b = store_.cap(c, 1);
+    return Vec2{(a.cx + b.cx) / 2, (a.cy + b.cy) / 2};
+  };
+  const auto radius = [&](CylinderId c) {
+    const Ellipse &a = store_.cap(c, 0), &b = store_.cap(c, 1);
+    return Distance(centre(c), Vec2{a.cx, a.cy}) + std::max(a.b, b.b);
+  };
+  for (uint32_t r = 0; r < n; ++r) {
+    const CylinderId c(order_[r]);
+    store_.set_masked_by(c, CylinderId());
+    for (uint32_t q = 0; q < r; ++q) {
+      const CylinderId s(order_[q]);
+      if (store_.masked(s)) continue;
+      if (Distance(centre(c), centre(s)) < radius(s)) {
+        store_.set_masked_by(c, s);
+        break;
+      }
+    }
+  }
+}
+
+}  // namespace gestalt

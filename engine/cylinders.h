@@ -1,0 +1,120 @@
+// Cylinders (reference vs3-algorithms.md 9.2): the caps are ellipses, the sides lines attached
+// to the caps' vertices by E-junctions. Two ways, both on the arrival of a new E-junction:
+//  1. Two caps (the reference): two extended ellipses share a side line -- a line, or a
+//     collinearity chain, attached to one ellipse at one end and to the other at the other.
+//     The reference's L1 code has no geometric check (quirk 6); we apply the L2 check: the
+//     angle between the major axes, between the two side segments joining matching vertices,
+//     and between each axis and each side's normal all at most max_angle, and each side's
+//     length over each cap's diameter in [min_side_ratio, max_side_ratio]. Which vertices
+//     match follows from the shared line.
+//  2. One cap (ours): an ellipse whose two vertices hold side lines (chains) running the same
+//     way, parallel and normal to its major axis (the same angle checks), of similar length
+//     (min_side_balance) and ending a cap's width apart (min_far_cap_ratio; a cone's sides
+//     meet). The far cap is not seen as an ellipse -- a cap facing away, or too flat, or half
+//     hidden -- so it is predicted: the near cap moved along the longer side. Its half away
+//     from the near cap, the cylinder's silhouette there, must be covered by edgels
+//     (min_far_support). This is most of the lying cylinders and the standing ones whose
+//     bottom rim is hidden by the body.
+// sig = evidence in pixels (each cap's supported perimeter -- the ellipse's score, or the far
+// rim's supported samples -- plus both side lengths) x (1 - geometry / (6 max_angle)), where
+// geometry is the sum of the six angles (L2 uses 100 / geometry, which is infinite for a
+// perfect cylinder). Masking (L1, exact, redone after every new cylinder): a cylinder is
+// masked by the strongest stronger one whose circle -- centred between the cap centres, of
+// radius the larger distance to a cap centre plus the larger semi-minor axis -- holds its
+// centre.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "engine/ext_ellipses.h"
+#include "engine/geometry.h"
+#include "engine/line_grouping.h"
+
+namespace gestalt {
+
+using CylinderId = TypedId<struct CylinderTag>;
+
+struct CylinderOptions {
+  double max_angle = 0.5235987755982988;  // pi / 6, reference L2 (9.2)
+  double min_side_ratio = 0.2;            // side length / cap diameter, reference L2
+  double max_side_ratio = 5.0;
+  // Way 2. A side chain broken by an occluder or a weak edge is shorter than the other; below
+  // half of it, the far cap's place is a guess.
+  double min_side_balance = 0.5;
+  // Way 2. The far ends lie at least this fraction of the cap's major axis apart: perspective
+  // on the rendered scenes shrinks a far cap to no less than 0.7 of the near one; a cone's
+  // sides end together.
+  double min_far_cap_ratio = 0.5;
+  // Way 2. The predicted far rim's outer half has an edgel within 1 px along this fraction of
+  // its samples (an occluded rim still shows half of it).
+  double min_far_support = 0.5;
+  bool one_cap = true;  // way 2 on (off: the reference's two-cap cylinders only)
+};
+
+enum class CylinderKind : uint8_t { kTwoCaps = 0, kOneCap = 1 };
+
+class CylinderStore {
+ public:
+  void Clear();
+  void Reserve(std::size_t n);
+  CylinderId Append(CylinderKind kind, const Ellipse& cap0, const Ellipse& cap1,
+                    uint32_t ellipse0, uint32_t ellipse1, uint32_t side0, uint32_t side1,
+                    float geometry, float far_support, float sig);
+  uint32_t Size() const { return static_cast<uint32_t>(sig_.size()); }
+  CylinderKind kind(CylinderId c) const { return kind_[c.value]; }
+  // The caps: cap 0 is an ellipse of the frame; cap 1 too for kTwoCaps, else predicted.
+  const Ellipse& cap(CylinderId c, int k) const { return cap_[k][c.value]; }
+  // The grouper's ellipse index of each cap (cap 1 of kOneCap: CylinderId::kInvalid).
+  uint32_t ellipse(CylinderId c, int k) const { return ellipse_[k][c.value]; }
+  // The side lines (original line ids, see EJunctionStore): the E-junctions' lines;
+  // kInvalid where a two-cap cylinder is joined by one line only.
+  uint32_t side(CylinderId c, int k) const { return side_[k][c.value]; }
+  float geometry(CylinderId c) const { return geometry_[c.value]; }
+  float far_support(CylinderId c) const { return far_support_[c.value]; }  // kOneCap only
+  float sig(CylinderId c) const { return sig_[c.value]; }
+  CylinderId masked_by(CylinderId c) const { return masked_by_[c.value]; }
+  bool masked(CylinderId c) const { return masked_by_[c.value].valid(); }
+  void set_masked_by(CylinderId c, CylinderId by) { masked_by_[c.value] = by; }
+  // Convex hull of both caps (32 points each): the evaluator's outline.
+  std::vector<Vec2> Outline(CylinderId c) const;
+  std::vector<std::size_t> ColumnSizes() const;
+
+ private:
+  std::vector<CylinderKind> kind_;
+  std::array<std::vector<Ellipse>, 2> cap_;
+  std::array<std::vector<uint32_t>, 2> ellipse_, side_;
+  std::vector<float> geometry_, far_support_, sig_;
+  std::vector<CylinderId> masked_by_;
+};
+
+class CylinderFormer {
+ public:
+  void Prepare(const CylinderOptions& options, const uint8_t* edges, int width, int height);
+  void Reserve(uint32_t cylinders);
+  // A new E-junction: the cylinders it completes go to the store and their ids to `out`
+  // (cleared first).
+  void OnEJunction(const LineGrouper& g, EJunctionId j, std::vector<CylinderId>& out);
+  const CylinderStore& cylinders() const { return store_; }
+
+ private:
+  void TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId b,
+                  std::vector<CylinderId>& out);
+  void TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId b,
+                 std::vector<CylinderId>& out);
+  // The L2 angle and length checks for caps whose vertices match as va[k] -> vb[k]; returns
+  // the sum of the six angles, or a negative value when a check fails.
+  double Geometry(const std::array<Vec2, 2>& va, const std::array<Vec2, 2>& vb, Vec2 axis_a,
+                  Vec2 axis_b, double a_a, double a_b) const;
+  bool Known(uint32_t e0, uint32_t e1, uint32_t s0, uint32_t s1) const;
+  void Mask();
+
+  CylinderOptions options_;
+  const uint8_t* edges_ = nullptr;
+  int width_ = 0, height_ = 0;
+  CylinderStore store_;
+  std::vector<uint32_t> order_;
+};
+
+}  // namespace gestalt

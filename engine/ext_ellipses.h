@@ -1,0 +1,113 @@
+// Extended ellipses (reference vs3-algorithms.md 9.1): an ellipse with the lines attached to
+// its vertices by E-junctions ("extLines") and the lines reachable from those through chains
+// of collinearities ("colLines"). We do not copy them into a store of their own: the
+// grouper's E-junction lists are the extLines, and the collinearity chains are walked when a
+// cylinder or cone former needs them (ChainFar), so a T-split or a new collinearity is seen
+// at once without the reference's recomputation.
+//
+// Also here: the edge-evidence helpers the curved-shape formers share (points on an ellipse,
+// edge support along a curve).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "engine/geometry.h"
+#include "engine/line_grouping.h"
+
+namespace gestalt {
+
+// The far end of the chain that starts at line `original`'s end `near` and continues through
+// collinearities at the far end: at each far end, the collinear partner whose far end lies
+// farthest from the chain's start is taken, up to kMaxChainLines lines. `piece` and `end` are
+// the line piece and end where the chain stops; `lines` how many it holds.
+struct ChainEnd {
+  Vec2 point;
+  uint32_t piece = 0;
+  int end = 0;
+  int lines = 1;
+};
+inline constexpr int kMaxChainLines = 8;  // bounds the walk; chains of 2-3 are typical
+inline constexpr double kCurveTwoPi = 6.283185307179586;
+
+inline Vec2 LineEndPoint(const LineStore& lines, uint32_t piece, int end) {
+  const LineId id(piece);
+  return end == 0 ? Vec2{lines.x1(id), lines.y1(id)} : Vec2{lines.x2(id), lines.y2(id)};
+}
+
+inline ChainEnd ChainFar(const LineGrouper& g, uint32_t original, int near) {
+  const LineStore& lines = g.lines();
+  const Vec2 start = LineEndPoint(lines, g.PieceAt(original, near), near);
+  ChainEnd c;
+  c.end = 1 - near;
+  c.piece = g.PieceAt(original, c.end);
+  c.point = LineEndPoint(lines, c.piece, c.end);
+  const LineEndLinks& links = g.links();
+  for (int k = 1; k < kMaxChainLines; ++k) {
+    double best = Distance(c.point, start);
+    uint32_t next_piece = LineEndLinks::kNone;
+    int next_end = 0;
+    for (uint32_t i = links.head(c.piece, c.end); i != LineEndLinks::kNone;
+         i = links.link(i).next) {
+      const auto& l = links.link(i);
+      if (l.type != JunctionType::kCollinearity) continue;
+      const int far = 1 - l.partner_end;
+      const double d = Distance(LineEndPoint(lines, l.partner, far), start);
+      if (d > best) {
+        best = d;
+        next_piece = l.partner;
+        next_end = far;
+      }
+    }
+    if (next_piece == LineEndLinks::kNone) break;
+    c.piece = next_piece;
+    c.end = next_end;
+    c.point = LineEndPoint(lines, c.piece, c.end);
+    c.lines = k + 1;
+  }
+  return c;
+}
+
+inline Vec2 EllipseAxis(const Ellipse& e) { return {std::cos(e.angle), std::sin(e.angle)}; }
+// The vertex at the end of the major axis: 0 = LEFT (c - a u), 1 = RIGHT (c + a u).
+inline Vec2 EllipseVertex(const Ellipse& e, int vertex) {
+  const Vec2 u = EllipseAxis(e);
+  return Vec2{e.cx, e.cy} + u * (vertex == 0 ? -e.a : e.a);
+}
+inline Vec2 EllipsePoint(const Ellipse& e, double t) {
+  const Vec2 u = EllipseAxis(e), n{-u.y, u.x};
+  return Vec2{e.cx, e.cy} + u * (e.a * std::cos(t)) + n * (e.b * std::sin(t));
+}
+
+// Is there an edgel within one pixel of p (the 3 x 3 pixels around it)?
+inline bool EdgeNear(const uint8_t* edges, int width, int height, Vec2 p) {
+  const long x = std::lround(p.x), y = std::lround(p.y);
+  for (long yy = y - 1; yy <= y + 1; ++yy) {
+    if (yy < 0 || yy >= height) continue;
+    for (long xx = x - 1; xx <= x + 1; ++xx) {
+      if (xx < 0 || xx >= width) continue;
+      if (edges[yy * width + xx] != 0) return true;
+    }
+  }
+  return false;
+}
+
+// Fraction of the points of `e` on the side of direction `side` from its centre (the half of
+// the ellipse that faces `side`), sampled about every pixel, with an edgel within 1 px.
+// Points outside the image count as unsupported.
+inline double HalfEllipseSupport(const uint8_t* edges, int width, int height, const Ellipse& e,
+                                 Vec2 side) {
+  const double perimeter = kCurveTwoPi * std::sqrt((e.a * e.a + e.b * e.b) / 2);
+  const int n = std::max(16, static_cast<int>(perimeter));
+  int total = 0, hit = 0;
+  const Vec2 c{e.cx, e.cy};
+  for (int k = 0; k < n; ++k) {
+    const Vec2 p = EllipsePoint(e, kCurveTwoPi * k / n);
+    if (Dot(p - c, side) <= 0) continue;
+    ++total;
+    if (EdgeNear(edges, width, height, p)) ++hit;
+  }
+  return total > 0 ? static_cast<double>(hit) / total : 0.0;
+}
+
+}  // namespace gestalt
