@@ -39,6 +39,7 @@ void ConeStore::Clear() {
   base_support_.clear();
   asymmetry_.clear();
   sig_.clear();
+  interior_.clear();
   masked_by_.clear();
 }
 
@@ -52,6 +53,7 @@ void ConeStore::Reserve(std::size_t n) {
   base_support_.reserve(n);
   asymmetry_.reserve(n);
   sig_.reserve(n);
+  interior_.reserve(n);
   masked_by_.reserve(n);
 }
 
@@ -68,6 +70,7 @@ ConeId ConeStore::Append(ConeKind kind, Vec2 apex, const Ellipse& base, uint32_t
   base_support_.push_back(base_support);
   asymmetry_.push_back(asymmetry);
   sig_.push_back(sig);
+  interior_.push_back(0.0f);
   masked_by_.push_back(ConeId());
   return id;
 }
@@ -85,7 +88,7 @@ std::vector<Vec2> ConeStore::Outline(ConeId c) const {
 std::vector<std::size_t> ConeStore::ColumnSizes() const {
   return {kind_.size(),    apex_.size(),         base_.size(),      ellipse_.size(),
           side_[0].size(), side_[1].size(),      base_support_.size(), asymmetry_.size(),
-          sig_.size(),     masked_by_.size()};
+          sig_.size(),     interior_.size(), masked_by_.size()};
 }
 
 void ConeFormer::Prepare(const ConeOptions& options, const uint8_t* edges, int width,
@@ -158,10 +161,16 @@ void ConeFormer::OnEJunction(const LineGrouper& g, EJunctionId j, std::vector<Co
     if (!meet) continue;
     const double asym = Asymmetry(v[0], v[1], apex);
     if (asym < 0) continue;
+    const std::array<Vec2, 3> tri = {apex, v[0], v[1]};
+    const double interior =
+        InteriorEdgeFraction(edges_, width_, height_, tri, options_.interior_shrink);
+    if (interior > options_.max_interior_edges) continue;
     const double sig = (g.ellipse_score(e) + sides) * (1 - asym / options_.max_asymmetry);
-    out.push_back(store_.Append(ConeKind::kEllipseBase, apex, base, e, ej.line(at[0]),
-                                ej.line(at[1]), 1.0f, static_cast<float>(asym),
-                                static_cast<float>(sig)));
+    const ConeId id = store_.Append(ConeKind::kEllipseBase, apex, base, e, ej.line(at[0]),
+                                    ej.line(at[1]), 1.0f, static_cast<float>(asym),
+                                    static_cast<float>(sig));
+    store_.set_interior(id, static_cast<float>(interior));
+    out.push_back(id);
   }
   if (!out.empty()) Mask();
 }
@@ -177,6 +186,10 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   const Vec2 chord = f1.point - f0.point;
   const double w = Norm(chord);
   if (w < options_.min_base_px) return;
+  if (std::acos(std::clamp(Dot(Normalized(f0.point - tip), Normalized(f1.point - tip)), -1.0,
+                           1.0)) < options_.min_apex_angle) {
+    return;
+  }
   const double asym = Asymmetry(f0.point, f1.point, tip);
   if (asym < 0) return;
   // The base: the front half of an ellipse over the chord, bulging away from the tip.
@@ -201,7 +214,11 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
     }
   }
   const double support = static_cast<double>(best) / samples;
-  if (support < options_.min_base_support) return;
+  if (support < options_.min_base_support || best_depth < options_.min_base_depth_px) return;
+  const std::array<Vec2, 3> tri = {tip, f0.point, f1.point};
+  const double interior =
+      InteriorEdgeFraction(edges_, width_, height_, tri, options_.interior_shrink);
+  if (interior > options_.max_interior_edges) return;
   Ellipse base;
   base.cx = mid.x;
   base.cy = mid.y;
@@ -211,9 +228,11 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   if (base.angle < 0) base.angle += kPi;
   if (base.angle >= kPi) base.angle -= kPi;
   const double sig = (support * w + l0 + l1) * (1 - asym / options_.max_asymmetry);
-  out.push_back(store_.Append(ConeKind::kDrawnBase, tip, base, ConeId::kInvalid, o0, o1,
-                              static_cast<float>(support), static_cast<float>(asym),
-                              static_cast<float>(sig)));
+  const ConeId id = store_.Append(ConeKind::kDrawnBase, tip, base, ConeId::kInvalid, o0, o1,
+                                  static_cast<float>(support), static_cast<float>(asym),
+                                  static_cast<float>(sig));
+  store_.set_interior(id, static_cast<float>(interior));
+  out.push_back(id);
   Mask();
 }
 

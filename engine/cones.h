@@ -54,6 +54,18 @@ struct ConeOptions {
   // apex (as the grouper's apex junctions, LineGroupingOptions).
   double min_apex_gap_px = 4.0;
   double max_apex_gap = 0.2;
+  // Way 2: the angle at the tip between the far ends of the side chains is at least this
+  // (rad): the grouper's apex junctions test only the lines at the tip, and a chain can bend
+  // away from them; the rendered cones' tips are 0.2-0.25 rad, and narrower "cones" are
+  // mostly the two edges of one long band (a baseboard, a cylinder's side and its shadow).
+  double min_apex_angle = 0.1;
+  // Way 2: the base bulges by at least this much (px) -- a cone seen from above its base
+  // plane; a straight base is any triangle of lines.
+  double min_base_depth_px = 1.0;
+  // Both ways: at most this fraction of the pixels inside the silhouette (shrunk to
+  // interior_shrink of its size about its centroid) are edgels.
+  double max_interior_edges = 1.0;
+  double interior_shrink = 0.6;
 };
 
 enum class ConeKind : uint8_t { kEllipseBase = 0, kDrawnBase = 1 };
@@ -71,6 +83,9 @@ class ConeStore {
   // The grouper's ellipse index of the base (kDrawnBase: ConeId::kInvalid).
   uint32_t ellipse(ConeId c) const { return ellipse_[c.value]; }
   uint32_t side(ConeId c, int k) const { return side_[k][c.value]; }  // original line ids
+  // Edgels per pixel inside the silhouette (see InteriorEdgeFraction).
+  float interior(ConeId c) const { return interior_[c.value]; }
+  void set_interior(ConeId c, float v) { interior_[c.value] = v; }
   float base_support(ConeId c) const { return base_support_[c.value]; }
   float asymmetry(ConeId c) const { return asymmetry_[c.value]; }
   float sig(ConeId c) const { return sig_[c.value]; }
@@ -87,7 +102,7 @@ class ConeStore {
   std::vector<Ellipse> base_;
   std::vector<uint32_t> ellipse_;
   std::array<std::vector<uint32_t>, 2> side_;
-  std::vector<float> base_support_, asymmetry_, sig_;
+  std::vector<float> base_support_, asymmetry_, sig_, interior_;
   std::vector<ConeId> masked_by_;
 };
 

@@ -7,13 +7,33 @@
 namespace gestalt {
 namespace {
 
-constexpr double kHalfPi = 1.5707963267948966;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kHalfPi = kPi / 2;
+// Way 2's far-rim search: positions along the sides (at most this many) and perspective
+// scales of the far cap against the near one (the rendered scenes' far caps are 0.75-1.0
+// of the near ones).
+constexpr double kFarRimSteps = 64;
+constexpr double kFarRimScales[] = {1.0, 0.9, 0.8, 0.7};
 constexpr int kOutlinePoints = 32;  // per cap: the hull is within 0.5 % of the true curve
 
 // Angle between the directions of a and b, in [0, pi] (directed).
 double DirectedAngle(Vec2 a, Vec2 b) {
   const double c = Dot(Normalized(a), Normalized(b));
   return std::acos(std::clamp(c, -1.0, 1.0));
+}
+
+// Edgels per pixel inside the hull of both caps (16 points each; no allocation).
+double Interior(const uint8_t* edges, int width, int height, const Ellipse& a, const Ellipse& b,
+                double shrink) {
+  constexpr int kPoints = 16;
+  std::array<Vec2, 2 * kPoints> p;
+  for (int i = 0; i < kPoints; ++i) {
+    p[i] = EllipsePoint(a, kCurveTwoPi * i / kPoints);
+    p[kPoints + i] = EllipsePoint(b, kCurveTwoPi * i / kPoints);
+  }
+  std::array<Vec2, 4 * kPoints> h;
+  const std::size_t n = ConvexHullInto(p, h);
+  return InteriorEdgeFraction(edges, width, height, std::span<const Vec2>(h.data(), n), shrink);
 }
 
 }  // namespace
@@ -27,6 +47,7 @@ void CylinderStore::Clear() {
   }
   geometry_.clear();
   far_support_.clear();
+  interior_.clear();
   sig_.clear();
   masked_by_.clear();
 }
@@ -40,6 +61,7 @@ void CylinderStore::Reserve(std::size_t n) {
   }
   geometry_.reserve(n);
   far_support_.reserve(n);
+  interior_.reserve(n);
   sig_.reserve(n);
   masked_by_.reserve(n);
 }
@@ -57,6 +79,7 @@ CylinderId CylinderStore::Append(CylinderKind kind, const Ellipse& cap0, const E
   side_[1].push_back(side1);
   geometry_.push_back(geometry);
   far_support_.push_back(far_support);
+  interior_.push_back(0.0f);
   sig_.push_back(sig);
   masked_by_.push_back(CylinderId());
   return id;
@@ -76,7 +99,7 @@ std::vector<Vec2> CylinderStore::Outline(CylinderId c) const {
 std::vector<std::size_t> CylinderStore::ColumnSizes() const {
   return {kind_.size(),      cap_[0].size(),     cap_[1].size(), ellipse_[0].size(),
           ellipse_[1].size(), side_[0].size(),    side_[1].size(), geometry_.size(),
-          far_support_.size(), sig_.size(),       masked_by_.size()};
+          far_support_.size(), interior_.size(), sig_.size(), masked_by_.size()};
 }
 
 void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edges, int width,
@@ -119,7 +142,8 @@ double CylinderFormer::Geometry(const std::array<Vec2, 2>& va, const std::array<
   return sum;
 }
 
-bool CylinderFormer::Known(uint32_t e0, uint32_t e1, uint32_t s0, uint32_t s1) const {
+bool CylinderFormer::Known(uint32_t e0, uint32_t e1, uint32_t s0, uint32_t s1,
+                           Vec2 far) const {
   for (uint32_t c = 0; c < store_.Size(); ++c) {
     const CylinderId id(c);
     const uint32_t f0 = store_.ellipse(id, 0), f1 = store_.ellipse(id, 1);
@@ -128,7 +152,12 @@ bool CylinderFormer::Known(uint32_t e0, uint32_t e1, uint32_t s0, uint32_t s1) c
       if ((f0 == e0 && f1 == e1) || (f0 == e1 && f1 == e0)) return true;
     } else if (f0 == e0 && f1 == CylinderId::kInvalid) {
       const uint32_t t0 = store_.side(id, 0), t1 = store_.side(id, 1);
-      if ((t0 == s0 && t1 == s1) || (t0 == s1 && t1 == s0)) return true;
+      const Ellipse& cap = store_.cap(id, 1);
+      // The same sides reaching as far (a longer chain since makes a new hypothesis).
+      if (((t0 == s0 && t1 == s1) || (t0 == s1 && t1 == s0)) &&
+          Distance(Vec2{cap.cx, cap.cy}, far) < 0.5) {
+        return true;
+      }
     }
   }
   return false;
@@ -137,6 +166,46 @@ bool CylinderFormer::Known(uint32_t e0, uint32_t e1, uint32_t s0, uint32_t s1) c
 void CylinderFormer::OnEJunction(const LineGrouper& g, EJunctionId j,
                                  std::vector<CylinderId>& out) {
   out.clear();
+  Consider(g, j, out);
+  if (!out.empty()) Mask();
+}
+
+void CylinderFormer::OnCollinearity(const LineGrouper& g, CollinearityId c,
+                                    std::vector<CylinderId>& out) {
+  out.clear();
+  const EJunctionStore& ej = g.e_junctions();
+  if (ej.Size() == 0) return;
+  const CollinearityStore& coll = g.collinearities();
+  const LineEndLinks& links = g.links();
+  for (int k = 0; k < 2; ++k) {
+    // Walk back from the junction along the chain through it: every line on the way whose
+    // E-junction is at its end away from the junction has a side chain that just grew.
+    uint32_t piece = coll.line(c, k).value;
+    int toward = coll.end(c, k);  // the piece's end that faces the new collinearity
+    for (int step = 0; step < kMaxChainLines; ++step) {
+      const uint32_t original = g.original(LineId(piece)).value;
+      for (EJunctionId j = ej.first_of_line(original); j.valid(); j = ej.next_of_line(j)) {
+        if (ej.end(j) == 1 - toward) Consider(g, j, out);
+      }
+      uint32_t next = LineEndLinks::kNone;
+      int next_toward = 0;
+      for (uint32_t i = links.head(piece, 1 - toward); i != LineEndLinks::kNone;
+           i = links.link(i).next) {
+        const auto& l = links.link(i);
+        if (l.type != JunctionType::kCollinearity) continue;
+        next = l.partner;
+        next_toward = l.partner_end;
+        break;
+      }
+      if (next == LineEndLinks::kNone) break;
+      piece = next;
+      toward = 1 - next_toward;
+    }
+  }
+  if (!out.empty()) Mask();
+}
+
+void CylinderFormer::Consider(const LineGrouper& g, EJunctionId j, std::vector<CylinderId>& out) {
   const EJunctionStore& ej = g.e_junctions();
   const uint32_t e = ej.ellipse(j);
   // Way 1: an E-junction of another ellipse at the far end of this one's side chain (on the
@@ -158,14 +227,13 @@ void CylinderFormer::OnEJunction(const LineGrouper& g, EJunctionId j,
       }
     }
   }
-  if (!out.empty()) Mask();
 }
 
 void CylinderFormer::TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId b,
                                 std::vector<CylinderId>& out) {
   const EJunctionStore& ej = g.e_junctions();
   const uint32_t ea = ej.ellipse(a), eb = ej.ellipse(b);
-  if (Known(ea, eb, 0, 0)) return;
+  if (Known(ea, eb, 0, 0, Vec2{})) return;
   const Ellipse& ca = g.ellipse(ea);
   const Ellipse& cb = g.ellipse(eb);
   // The shared line joins vertex(a) of ea to vertex(b) of eb; the other vertices match too.
@@ -174,19 +242,22 @@ void CylinderFormer::TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId
   const std::array<Vec2, 2> pb = {EllipseVertex(cb, vb), EllipseVertex(cb, 1 - vb)};
   const double geometry = Geometry(pa, pb, EllipseAxis(ca), EllipseAxis(cb), ca.a, cb.a);
   if (geometry < 0) return;
+  const double interior = Interior(edges_, width_, height_, ca, cb, options_.interior_shrink);
+  if (interior > options_.max_interior_edges) return;
   const double sides = Distance(pa[0], pb[0]) + Distance(pa[1], pb[1]);
   const double evidence = g.ellipse_score(ea) + g.ellipse_score(eb) + sides;
   const double sig = evidence * (1 - geometry / (6 * options_.max_angle));
-  out.push_back(store_.Append(CylinderKind::kTwoCaps, ca, cb, ea, eb, ej.line(a),
-                              CylinderId::kInvalid, static_cast<float>(geometry), 1.0f,
-                              static_cast<float>(sig)));
+  const CylinderId id = store_.Append(CylinderKind::kTwoCaps, ca, cb, ea, eb, ej.line(a),
+                                      CylinderId::kInvalid, static_cast<float>(geometry), 1.0f,
+                                      static_cast<float>(sig));
+  store_.set_interior(id, static_cast<float>(interior));
+  out.push_back(id);
 }
 
 void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId b,
                                std::vector<CylinderId>& out) {
   const EJunctionStore& ej = g.e_junctions();
   const uint32_t e = ej.ellipse(a);
-  if (Known(e, CylinderId::kInvalid, ej.line(a), ej.line(b))) return;
   const Ellipse& cap = g.ellipse(e);
   // Side k runs from vertex k to the far end of its chain.
   EJunctionId at[2] = {a, b};
@@ -213,17 +284,44 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
     if (gamma > options_.max_angle) return;
   }
   geometry += DirectedAngle(s0, s1);
+  // The far rim: the near cap moved along the sides and shrunk by perspective, where its
+  // half facing away is best covered by edgels. The side chains only bound the search: they
+  // run past the rim where another edge continues them, and a cylinder's silhouette touches
+  // the far rim beyond its vertices.
+  const Vec2 dir = Normalized(d);
+  const double longest = std::max(l0, l1);
+  const double t_min = options_.min_side_ratio * 2 * cap.a;
+  const double step = std::max(1.0, longest / kFarRimSteps);
   Ellipse far = cap;
-  far.cx += d.x;
-  far.cy += d.y;
-  const double support = HalfEllipseSupport(edges_, width_, height_, far, d);
+  double support = -1;
+  for (double t = t_min; t <= longest + step; t += step) {
+    for (const double scale : kFarRimScales) {
+      Ellipse c = cap;
+      c.cx += dir.x * t;
+      c.cy += dir.y * t;
+      c.a *= scale;
+      c.b *= scale;
+      const double sup = HalfEllipseSupport(edges_, width_, height_, c, dir);
+      if (sup >= support) {  // ties: the farther rim (the silhouette is the outermost)
+        support = sup;
+        far = c;
+      }
+    }
+  }
   if (support < options_.min_far_support) return;
-  const double rim = support * 3.14159265358979323846 * std::sqrt((far.a * far.a + far.b * far.b) / 2);
-  const double evidence = g.ellipse_score(e) + rim + l0 + l1;
+  if (Known(e, CylinderId::kInvalid, ej.line(a), ej.line(b), Vec2{far.cx, far.cy})) return;
+  const double interior = Interior(edges_, width_, height_, cap, far, options_.interior_shrink);
+  if (interior > options_.max_interior_edges) return;
+  const double rim = support * kPi * std::sqrt((far.a * far.a + far.b * far.b) / 2);
+  const double side = Distance(Vec2{cap.cx, cap.cy}, Vec2{far.cx, far.cy});
+  const double evidence = g.ellipse_score(e) + rim + 2 * side;
   const double sig = evidence * std::max(0.0, 1 - geometry / (6 * options_.max_angle));
-  out.push_back(store_.Append(CylinderKind::kOneCap, cap, far, e, CylinderId::kInvalid,
-                              ej.line(at[0]), ej.line(at[1]), static_cast<float>(geometry),
-                              static_cast<float>(support), static_cast<float>(sig)));
+  const CylinderId id = store_.Append(CylinderKind::kOneCap, cap, far, e, CylinderId::kInvalid,
+                                      ej.line(at[0]), ej.line(at[1]),
+                                      static_cast<float>(geometry), static_cast<float>(support),
+                                      static_cast<float>(sig));
+  store_.set_interior(id, static_cast<float>(interior));
+  out.push_back(id);
 }
 
 void CylinderFormer::Mask() {

@@ -51,6 +51,10 @@ struct CylinderOptions {
   // its samples (an occluded rim still shows half of it).
   double min_far_support = 0.5;
   bool one_cap = true;  // way 2 on (off: the reference's two-cap cylinders only)
+  // Both ways: at most this fraction of the pixels inside the outline (shrunk to
+  // interior_shrink of its size about its centroid) are edgels (see InteriorEdgeFraction).
+  double max_interior_edges = 1.0;
+  double interior_shrink = 0.6;
 };
 
 enum class CylinderKind : uint8_t { kTwoCaps = 0, kOneCap = 1 };
@@ -74,6 +78,8 @@ class CylinderStore {
   float geometry(CylinderId c) const { return geometry_[c.value]; }
   float far_support(CylinderId c) const { return far_support_[c.value]; }  // kOneCap only
   float sig(CylinderId c) const { return sig_[c.value]; }
+  float interior(CylinderId c) const { return interior_[c.value]; }  // InteriorEdgeFraction
+  void set_interior(CylinderId c, float v) { interior_[c.value] = v; }
   CylinderId masked_by(CylinderId c) const { return masked_by_[c.value]; }
   bool masked(CylinderId c) const { return masked_by_[c.value].valid(); }
   void set_masked_by(CylinderId c, CylinderId by) { masked_by_[c.value] = by; }
@@ -85,7 +91,7 @@ class CylinderStore {
   std::vector<CylinderKind> kind_;
   std::array<std::vector<Ellipse>, 2> cap_;
   std::array<std::vector<uint32_t>, 2> ellipse_, side_;
-  std::vector<float> geometry_, far_support_, sig_;
+  std::vector<float> geometry_, far_support_, interior_, sig_;
   std::vector<CylinderId> masked_by_;
 };
 
@@ -96,9 +102,13 @@ class CylinderFormer {
   // A new E-junction: the cylinders it completes go to the store and their ids to `out`
   // (cleared first).
   void OnEJunction(const LineGrouper& g, EJunctionId j, std::vector<CylinderId>& out);
+  // A new collinearity lengthens the side chains through it: their E-junctions are tried
+  // again (a cylinder with the longer sides masks the shorter one).
+  void OnCollinearity(const LineGrouper& g, CollinearityId c, std::vector<CylinderId>& out);
   const CylinderStore& cylinders() const { return store_; }
 
  private:
+  void Consider(const LineGrouper& g, EJunctionId j, std::vector<CylinderId>& out);
   void TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId b,
                   std::vector<CylinderId>& out);
   void TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId b,
@@ -107,7 +117,7 @@ class CylinderFormer {
   // the sum of the six angles, or a negative value when a check fails.
   double Geometry(const std::array<Vec2, 2>& va, const std::array<Vec2, 2>& vb, Vec2 axis_a,
                   Vec2 axis_b, double a_a, double a_b) const;
-  bool Known(uint32_t e0, uint32_t e1, uint32_t s0, uint32_t s1) const;
+  bool Known(uint32_t e0, uint32_t e1, uint32_t s0, uint32_t s1, Vec2 far) const;
   void Mask();
 
   CylinderOptions options_;

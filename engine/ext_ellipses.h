@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <span>
 
 #include "engine/geometry.h"
 #include "engine/line_grouping.h"
@@ -108,6 +109,47 @@ inline double HalfEllipseSupport(const uint8_t* edges, int width, int height, co
     if (EdgeNear(edges, width, height, p)) ++hit;
   }
   return total > 0 ? static_cast<double>(hit) / total : 0.0;
+}
+
+// Fraction of the pixels inside `poly` (convex, any orientation) shrunk by `shrink` toward its
+// centroid that are edgels: a solid object's silhouette holds few edges inside, a chance
+// configuration of lines spans the clutter between them.
+inline double InteriorEdgeFraction(const uint8_t* edges, int width, int height,
+                                   std::span<const Vec2> poly, double shrink) {
+  if (poly.size() < 3) return 1.0;
+  Vec2 c{0, 0};
+  for (const Vec2& p : poly) c = c + p;
+  c = c * (1.0 / static_cast<double>(poly.size()));
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const Vec2& p : poly) {
+    const Vec2 q = c + (p - c) * shrink;
+    x0 = std::min(x0, q.x);
+    y0 = std::min(y0, q.y);
+    x1 = std::max(x1, q.x);
+    y1 = std::max(y1, q.y);
+  }
+  // Orientation of the polygon, so that "inside" is the same side of every edge.
+  double area2 = 0;
+  for (std::size_t i = 0; i < poly.size(); ++i) area2 += Cross(poly[i], poly[(i + 1) % poly.size()]);
+  const double sign = area2 >= 0 ? 1.0 : -1.0;
+  long inside = 0, edge = 0;
+  const long ya = std::max(0L, std::lround(std::ceil(y0))), yb = std::min<long>(height - 1, std::lround(std::floor(y1)));
+  const long xa = std::max(0L, std::lround(std::ceil(x0))), xb = std::min<long>(width - 1, std::lround(std::floor(x1)));
+  for (long y = ya; y <= yb; ++y) {
+    for (long x = xa; x <= xb; ++x) {
+      const Vec2 p{static_cast<double>(x), static_cast<double>(y)};
+      bool in = true;
+      for (std::size_t i = 0; i < poly.size() && in; ++i) {
+        const Vec2 a = c + (poly[i] - c) * shrink;
+        const Vec2 b = c + (poly[(i + 1) % poly.size()] - c) * shrink;
+        if (sign * Cross(b - a, p - a) < 0) in = false;
+      }
+      if (!in) continue;
+      ++inside;
+      if (edges[y * width + x] != 0) ++edge;
+    }
+  }
+  return inside > 0 ? static_cast<double>(edge) / static_cast<double>(inside) : 1.0;
 }
 
 }  // namespace gestalt

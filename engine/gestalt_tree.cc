@@ -152,6 +152,10 @@ void GestaltTree::Propagate(const JunctionEvent& e, const GestaltObserver& obser
     }
     tip(grouper_.l_junctions(), LJunctionId(e.id));
   }
+  if (e.type == JunctionType::kCollinearity) {
+    cylinders_.OnCollinearity(grouper_, CollinearityId(e.id), new_cylinders_);
+    report(GestaltType::kCylinder, new_cylinders_);
+  }
   if (e.type == JunctionType::kL) {
     cubes_.OnLJunction(grouper_, flaps(), e.id, new_cubes_);
     report(GestaltType::kCube, new_cubes_);

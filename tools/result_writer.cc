@@ -294,6 +294,7 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"caps", {EllipseJson(cyl.cap(id, 0)), EllipseJson(cyl.cap(id, 1))}},
                   {"geometry", Round2(cyl.geometry(id))},
                   {"far_support", Round2(cyl.far_support(id))},
+                  {"interior_edges", Round2(cyl.interior(id))},
                   {"sig", cyl.sig(id)},
                   {"masked_by", MaskedJson(cyl.masked_by(id))}});
   }
@@ -306,6 +307,7 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"base", EllipseJson(cones.base(id))},
                   {"base_support", Round2(cones.base_support(id))},
                   {"asymmetry", Round2(cones.asymmetry(id))},
+                  {"interior_edges", Round2(cones.interior(id))},
                   {"sig", cones.sig(id)},
                   {"masked_by", MaskedJson(cones.masked_by(id))}});
   }
