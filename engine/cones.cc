@@ -39,7 +39,6 @@ void ConeStore::Clear() {
   base_support_.clear();
   asymmetry_.clear();
   sig_.clear();
-  interior_.clear();
   masked_by_.clear();
 }
 
@@ -53,7 +52,6 @@ void ConeStore::Reserve(std::size_t n) {
   base_support_.reserve(n);
   asymmetry_.reserve(n);
   sig_.reserve(n);
-  interior_.reserve(n);
   masked_by_.reserve(n);
 }
 
@@ -70,7 +68,6 @@ ConeId ConeStore::Append(ConeKind kind, Vec2 apex, const Ellipse& base, uint32_t
   base_support_.push_back(base_support);
   asymmetry_.push_back(asymmetry);
   sig_.push_back(sig);
-  interior_.push_back(0.0f);
   masked_by_.push_back(ConeId());
   return id;
 }
@@ -88,7 +85,7 @@ std::vector<Vec2> ConeStore::Outline(ConeId c) const {
 std::vector<std::size_t> ConeStore::ColumnSizes() const {
   return {kind_.size(),    apex_.size(),         base_.size(),      ellipse_.size(),
           side_[0].size(), side_[1].size(),      base_support_.size(), asymmetry_.size(),
-          sig_.size(),     interior_.size(), masked_by_.size()};
+          sig_.size(),     masked_by_.size()};
 }
 
 void ConeFormer::Prepare(const ConeOptions& options, const uint8_t* edges, int width,
@@ -161,15 +158,10 @@ void ConeFormer::OnEJunction(const LineGrouper& g, EJunctionId j, std::vector<Co
     if (!meet) continue;
     const double asym = Asymmetry(v[0], v[1], apex);
     if (asym < 0) continue;
-    const std::array<Vec2, 3> tri = {apex, v[0], v[1]};
-    const double interior =
-        InteriorEdgeFraction(edges_, width_, height_, tri, options_.interior_shrink);
-    if (interior > options_.max_interior_edges) continue;
-    const double sig = (g.ellipse_score(e) + sides) * (1 - asym / options_.max_asymmetry);
+    const double sig = g.ellipse_score(e) * (1 - asym / options_.max_asymmetry);
     const ConeId id = store_.Append(ConeKind::kEllipseBase, apex, base, e, ej.line(at[0]),
                                     ej.line(at[1]), 1.0f, static_cast<float>(asym),
                                     static_cast<float>(sig));
-    store_.set_interior(id, static_cast<float>(interior));
     out.push_back(id);
   }
   if (!out.empty()) Mask();
@@ -179,7 +171,7 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
                        int end1, std::vector<ConeId>& out) {
   out.clear();
   const uint32_t o0 = g.original(LineId(line0)).value, o1 = g.original(LineId(line1)).value;
-  if (o0 == o1 || Known(ConeId::kInvalid, o0, o1)) return;
+  if (o0 == o1) return;
   const ChainEnd f0 = ChainFar(g, o0, end0), f1 = ChainFar(g, o1, end1);
   const double l0 = Distance(tip, f0.point), l1 = Distance(tip, f1.point);
   if (std::min(l0, l1) < options_.min_side_balance * std::max(l0, l1)) return;
@@ -198,10 +190,21 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   Vec2 n{-u.y, u.x};
   if (Dot(n, tip - mid) > 0) n = n * -1.0;
   const double a = w / 2;
+  const double max_depth = options_.max_base_depth * a;
+  // Quick probes first (most tips are corners of faces, with no edge across the chord's
+  // middle): at a quarter, half and three quarters of the chord, an edgel somewhere in the
+  // range of depths.
+  for (const double t : {-0.5, 0.0, 0.5}) {
+    bool found = false;
+    for (double depth = 0; depth <= max_depth + 1e-9 && !found; depth += 1.0) {
+      found = EdgeNear(edges_, width_, height_, mid + u * (a * t) + n * (depth * std::sqrt(1 - t * t)));
+    }
+    if (!found) return;
+  }
   const int samples = std::max(8, static_cast<int>(std::lround(w)));
   int best = -1;
   double best_depth = 0;
-  for (double depth = 0; depth <= options_.max_base_depth * a + 1e-9; depth += kDepthStep) {
+  for (double depth = 0; depth <= max_depth + 1e-9; depth += kDepthStep) {
     int hit = 0;
     for (int k = 0; k < samples; ++k) {
       const double t = -1 + 2 * (k + 0.5) / samples;
@@ -215,10 +218,7 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   }
   const double support = static_cast<double>(best) / samples;
   if (support < options_.min_base_support || best_depth < options_.min_base_depth_px) return;
-  const std::array<Vec2, 3> tri = {tip, f0.point, f1.point};
-  const double interior =
-      InteriorEdgeFraction(edges_, width_, height_, tri, options_.interior_shrink);
-  if (interior > options_.max_interior_edges) return;
+  if (Known(ConeId::kInvalid, o0, o1)) return;
   Ellipse base;
   base.cx = mid.x;
   base.cy = mid.y;
@@ -227,11 +227,12 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   base.angle = std::atan2(u.y, u.x);
   if (base.angle < 0) base.angle += kPi;
   if (base.angle >= kPi) base.angle -= kPi;
-  const double sig = (support * w + l0 + l1) * (1 - asym / options_.max_asymmetry);
+  // The base's supported length: a cone is found through its base (reference: sig of the
+  // ellipse); long sides are no better evidence of a cone (the longest tips are bands).
+  const double sig = support * 2 * a * (1 - asym / options_.max_asymmetry);
   const ConeId id = store_.Append(ConeKind::kDrawnBase, tip, base, ConeId::kInvalid, o0, o1,
                                   static_cast<float>(support), static_cast<float>(asym),
                                   static_cast<float>(sig));
-  store_.set_interior(id, static_cast<float>(interior));
   out.push_back(id);
   Mask();
 }
@@ -244,15 +245,20 @@ void ConeFormer::Mask() {
     const float sx = store_.sig(ConeId(x)), sy = store_.sig(ConeId(y));
     return sx != sy ? sx > sy : x < y;
   });
+  const auto box = [&](ConeId c) {
+    Box b;
+    b.Add(store_.apex(c));
+    b.Add(store_.base(c));
+    return b;
+  };
   for (uint32_t r = 0; r < n; ++r) {
     const ConeId c(order_[r]);
     store_.set_masked_by(c, ConeId());
-    const Vec2 centre{store_.base(c).cx, store_.base(c).cy};
-    const double height = Distance(centre, store_.apex(c));
+    const Box bc = box(c);
     for (uint32_t q = 0; q < r; ++q) {
       const ConeId s(order_[q]);
       if (store_.masked(s)) continue;
-      if (Distance(centre, Vec2{store_.base(s).cx, store_.base(s).cy}) < height) {
+      if (BoxIoU(bc, box(s)) >= options_.mask_overlap) {
         store_.set_masked_by(c, s);
         break;
       }

@@ -17,9 +17,12 @@
 // angles within max_asymmetry of each other. Quirk 5 fixed: sig rewards symmetry,
 //   sig = evidence x (1 - |theta0 - theta1| / max_asymmetry),
 // with evidence in pixels (the base's supported perimeter plus the two side lengths). Way 1's
-// base is the ellipse; reference "a < 10 px" is min_ellipse_a. Masking (reference): cone i is
-// masked by the strongest unmasked stronger cone j whose base centre lies within i's height
-// (the distance from i's base centre to its apex).
+// base is the ellipse; reference "a < 10 px" is min_ellipse_a. Masking: cone i is masked by
+// the strongest unmasked stronger cone whose bounding box overlaps i's by mask_overlap (IoU)
+// or more. The reference masks by distance (another base centre within i's height), which
+// lets any stronger tip on a neighbouring object mask a true cone: at 100000 cycles on
+// playground-seq it masked 23 of the 126 true cones found (docs/RESULTS.md, "Cylinders and
+// cones").
 #pragma once
 
 #include <array>
@@ -54,6 +57,9 @@ struct ConeOptions {
   // apex (as the grouper's apex junctions, LineGroupingOptions).
   double min_apex_gap_px = 4.0;
   double max_apex_gap = 0.2;
+  // Masking: two hypotheses of one cone overlap by far more than this; cones side by side
+  // (their boxes touch) far less.
+  double mask_overlap = 0.3;
   // Way 2: the angle at the tip between the far ends of the side chains is at least this
   // (rad): the grouper's apex junctions test only the lines at the tip, and a chain can bend
   // away from them; the rendered cones' tips are 0.2-0.25 rad, and narrower "cones" are
@@ -62,10 +68,6 @@ struct ConeOptions {
   // Way 2: the base bulges by at least this much (px) -- a cone seen from above its base
   // plane; a straight base is any triangle of lines.
   double min_base_depth_px = 1.0;
-  // Both ways: at most this fraction of the pixels inside the silhouette (shrunk to
-  // interior_shrink of its size about its centroid) are edgels.
-  double max_interior_edges = 1.0;
-  double interior_shrink = 0.6;
 };
 
 enum class ConeKind : uint8_t { kEllipseBase = 0, kDrawnBase = 1 };
@@ -83,9 +85,6 @@ class ConeStore {
   // The grouper's ellipse index of the base (kDrawnBase: ConeId::kInvalid).
   uint32_t ellipse(ConeId c) const { return ellipse_[c.value]; }
   uint32_t side(ConeId c, int k) const { return side_[k][c.value]; }  // original line ids
-  // Edgels per pixel inside the silhouette (see InteriorEdgeFraction).
-  float interior(ConeId c) const { return interior_[c.value]; }
-  void set_interior(ConeId c, float v) { interior_[c.value] = v; }
   float base_support(ConeId c) const { return base_support_[c.value]; }
   float asymmetry(ConeId c) const { return asymmetry_[c.value]; }
   float sig(ConeId c) const { return sig_[c.value]; }
@@ -102,7 +101,7 @@ class ConeStore {
   std::vector<Ellipse> base_;
   std::vector<uint32_t> ellipse_;
   std::array<std::vector<uint32_t>, 2> side_;
-  std::vector<float> base_support_, asymmetry_, sig_, interior_;
+  std::vector<float> base_support_, asymmetry_, sig_;
   std::vector<ConeId> masked_by_;
 };
 

@@ -12,8 +12,9 @@ constexpr double kHalfPi = kPi / 2;
 // Way 2's far-rim search: positions along the sides (at most this many) and perspective
 // scales of the far cap against the near one (the rendered scenes' far caps are 0.75-1.0
 // of the near ones).
-constexpr double kFarRimSteps = 64;
-constexpr double kFarRimScales[] = {1.0, 0.9, 0.8, 0.7};
+constexpr double kFarRimSteps = 48;
+constexpr double kFarRimScales[] = {1.0, 0.85, 0.7};
+constexpr int kFarRimPoints = 192;  // samples of the half rim at most (a rim of 380 px)
 constexpr int kOutlinePoints = 32;  // per cap: the hull is within 0.5 % of the true curve
 
 // Angle between the directions of a and b, in [0, pi] (directed).
@@ -109,11 +110,13 @@ void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edge
   width_ = width;
   height_ = height;
   store_.Clear();
+  tried_.Clear();
 }
 
 void CylinderFormer::Reserve(uint32_t cylinders) {
   store_.Reserve(cylinders);
   order_.reserve(cylinders);
+  tried_.Reserve(16 * static_cast<std::size_t>(cylinders));
 }
 
 double CylinderFormer::Geometry(const std::array<Vec2, 2>& va, const std::array<Vec2, 2>& vb,
@@ -257,6 +260,18 @@ void CylinderFormer::TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId
 void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId b,
                                std::vector<CylinderId>& out) {
   const EJunctionStore& ej = g.e_junctions();
+  {
+    // Each pair of E-junctions is tried once per pair of side-chain ends (a new collinearity
+    // that lengthens a chain makes a new try).
+    const ChainEnd fa = ChainFar(g, ej.line(a), ej.end(a)), fb = ChainFar(g, ej.line(b), ej.end(b));
+    const uint32_t lo = std::min(a.value, b.value), hi = std::max(a.value, b.value);
+    const uint32_t plo = a.value < b.value ? fa.piece : fb.piece;
+    const uint32_t phi = a.value < b.value ? fb.piece : fa.piece;
+    const uint64_t key = (static_cast<uint64_t>(lo) << 44) ^ (static_cast<uint64_t>(hi) << 24) ^
+                         (static_cast<uint64_t>(plo) << 12) ^ static_cast<uint64_t>(phi) ^
+                         (static_cast<uint64_t>(phi) << 56);
+    if (!tried_.Insert(key)) return;
+  }
   const uint32_t e = ej.ellipse(a);
   const Ellipse& cap = g.ellipse(e);
   // Side k runs from vertex k to the far end of its chain.
@@ -294,17 +309,33 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
   const double step = std::max(1.0, longest / kFarRimSteps);
   Ellipse far = cap;
   double support = -1;
-  for (double t = t_min; t <= longest + step; t += step) {
-    for (const double scale : kFarRimScales) {
-      Ellipse c = cap;
-      c.cx += dir.x * t;
-      c.cy += dir.y * t;
-      c.a *= scale;
-      c.b *= scale;
-      const double sup = HalfEllipseSupport(edges_, width_, height_, c, dir);
-      if (sup >= support) {  // ties: the farther rim (the silhouette is the outermost)
+  std::array<Vec2, kFarRimPoints> half;  // the rim's half facing `dir`, about its centre
+  for (const double scale : kFarRimScales) {
+    Ellipse c = cap;
+    c.cx = c.cy = 0;
+    c.a *= scale;
+    c.b *= scale;
+    const double perimeter = 2 * kPi * std::sqrt((c.a * c.a + c.b * c.b) / 2);
+    const int n = std::clamp(static_cast<int>(perimeter), 16, 2 * kFarRimPoints);
+    int m = 0;
+    for (int k = 0; k < n && m < kFarRimPoints; ++k) {
+      const Vec2 p = EllipsePoint(c, 2 * kPi * k / n);
+      if (Dot(p, dir) > 0) half[m++] = p;
+    }
+    if (m == 0) continue;
+    for (double t = t_min; t <= longest + step; t += step) {
+      const Vec2 centre = Vec2{cap.cx, cap.cy} + dir * t;
+      int hit = 0;
+      for (int k = 0; k < m; ++k) hit += EdgeNear(edges_, width_, height_, centre + half[k]) ? 1 : 0;
+      const double sup = static_cast<double>(hit) / m;
+      // Ties: the farther rim (the silhouette is the outermost), then the larger.
+      if (sup > support || (sup == support && t > Distance(Vec2{far.cx, far.cy}, Vec2{cap.cx, cap.cy}))) {
         support = sup;
-        far = c;
+        far = cap;
+        far.cx = centre.x;
+        far.cy = centre.y;
+        far.a = c.a;
+        far.b = c.b;
       }
     }
   }
@@ -332,21 +363,20 @@ void CylinderFormer::Mask() {
     const float sx = store_.sig(CylinderId(x)), sy = store_.sig(CylinderId(y));
     return sx != sy ? sx > sy : x < y;
   });
-  const auto centre = [&](CylinderId c) {
-    const Ellipse &a = store_.cap(c, 0), &b = store_.cap(c, 1);
-    return Vec2{(a.cx + b.cx) / 2, (a.cy + b.cy) / 2};
-  };
-  const auto radius = [&](CylinderId c) {
-    const Ellipse &a = store_.cap(c, 0), &b = store_.cap(c, 1);
-    return Distance(centre(c), Vec2{a.cx, a.cy}) + std::max(a.b, b.b);
+  const auto box = [&](CylinderId c) {
+    Box b;
+    b.Add(store_.cap(c, 0));
+    b.Add(store_.cap(c, 1));
+    return b;
   };
   for (uint32_t r = 0; r < n; ++r) {
     const CylinderId c(order_[r]);
     store_.set_masked_by(c, CylinderId());
+    const Box bc = box(c);
     for (uint32_t q = 0; q < r; ++q) {
       const CylinderId s(order_[q]);
       if (store_.masked(s)) continue;
-      if (Distance(centre(c), centre(s)) < radius(s)) {
+      if (BoxIoU(bc, box(s)) >= options_.mask_overlap) {
         store_.set_masked_by(c, s);
         break;
       }

@@ -18,10 +18,10 @@
 // sig = evidence in pixels (each cap's supported perimeter -- the ellipse's score, or the far
 // rim's supported samples -- plus both side lengths) x (1 - geometry / (6 max_angle)), where
 // geometry is the sum of the six angles (L2 uses 100 / geometry, which is infinite for a
-// perfect cylinder). Masking (L1, exact, redone after every new cylinder): a cylinder is
-// masked by the strongest stronger one whose circle -- centred between the cap centres, of
-// radius the larger distance to a cap centre plus the larger semi-minor axis -- holds its
-// centre.
+// perfect cylinder). Masking (exact, redone after every new cylinder): a cylinder is masked by
+// the strongest unmasked stronger one whose bounding box overlaps its own by mask_overlap
+// (IoU) or more. L1 masks by distance (the centre within a stronger cylinder's circle), which
+// lets a long hypothesis over several objects mask the true ones beside it.
 #pragma once
 
 #include <array>
@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "engine/ext_ellipses.h"
+#include "engine/flat_hash.h"
 #include "engine/geometry.h"
 #include "engine/line_grouping.h"
 
@@ -50,6 +51,8 @@ struct CylinderOptions {
   // Way 2. The predicted far rim's outer half has an edgel within 1 px along this fraction of
   // its samples (an occluded rim still shows half of it).
   double min_far_support = 0.5;
+  // Masking: see above (as ConeOptions::mask_overlap).
+  double mask_overlap = 0.3;
   bool one_cap = true;  // way 2 on (off: the reference's two-cap cylinders only)
   // Both ways: at most this fraction of the pixels inside the outline (shrunk to
   // interior_shrink of its size about its centroid) are edgels (see InteriorEdgeFraction).
@@ -125,6 +128,7 @@ class CylinderFormer {
   int width_ = 0, height_ = 0;
   CylinderStore store_;
   std::vector<uint32_t> order_;
+  FlatHashMap64 tried_;  // way 2: pairs of E-junctions and chain ends tried
 };
 
 }  // namespace gestalt

@@ -9,6 +9,7 @@
 // edge support along a curve).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -81,8 +82,16 @@ inline Vec2 EllipsePoint(const Ellipse& e, double t) {
 }
 
 // Is there an edgel within one pixel of p (the 3 x 3 pixels around it)?
+inline long RoundToPixel(double v) {
+  // floor(v + 0.5) without the libm call (std::lround is a call, and this is the hot loop of
+  // the edge-support tests).
+  const double w = v + 0.5;
+  const long i = static_cast<long>(w);
+  return i - (w < static_cast<double>(i) ? 1 : 0);
+}
+
 inline bool EdgeNear(const uint8_t* edges, int width, int height, Vec2 p) {
-  const long x = std::lround(p.x), y = std::lround(p.y);
+  const long x = RoundToPixel(p.x), y = RoundToPixel(p.y);
   for (long yy = y - 1; yy <= y + 1; ++yy) {
     if (yy < 0 || yy >= height) continue;
     for (long xx = x - 1; xx <= x + 1; ++xx) {
@@ -109,6 +118,33 @@ inline double HalfEllipseSupport(const uint8_t* edges, int width, int height, co
     if (EdgeNear(edges, width, height, p)) ++hit;
   }
   return total > 0 ? static_cast<double>(hit) / total : 0.0;
+}
+
+// Axis-aligned bounding box of a hypothesis, for masking by overlap.
+struct Box {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  void Add(Vec2 p) {
+    x0 = std::min(x0, p.x);
+    y0 = std::min(y0, p.y);
+    x1 = std::max(x1, p.x);
+    y1 = std::max(y1, p.y);
+  }
+  void Add(const Ellipse& e) {
+    // The exact extent of a rotated ellipse.
+    const double c = std::cos(e.angle), s = std::sin(e.angle);
+    const double hx = std::sqrt(e.a * e.a * c * c + e.b * e.b * s * s);
+    const double hy = std::sqrt(e.a * e.a * s * s + e.b * e.b * c * c);
+    Add(Vec2{e.cx - hx, e.cy - hy});
+    Add(Vec2{e.cx + hx, e.cy + hy});
+  }
+  double Area() const { return std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0); }
+};
+inline double BoxIoU(const Box& a, const Box& b) {
+  const double w = std::min(a.x1, b.x1) - std::max(a.x0, b.x0);
+  const double h = std::min(a.y1, b.y1) - std::max(a.y0, b.y0);
+  if (w <= 0 || h <= 0) return 0;
+  const double inter = w * h;
+  return inter / (a.Area() + b.Area() - inter);
 }
 
 // Fraction of the pixels inside `poly` (convex, any orientation) shrunk by `shrink` toward its

@@ -160,10 +160,6 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.cones.min_base_support = v; }},
     {"cones.min_base_depth_px",
      [](StreamOptions& o, double v) { o.gestalts.cones.min_base_depth_px = v; }},
-    {"cones.max_interior_edges",
-     [](StreamOptions& o, double v) { o.gestalts.cones.max_interior_edges = v; }},
-    {"cones.interior_shrink",
-     [](StreamOptions& o, double v) { o.gestalts.cones.interior_shrink = v; }},
 };
 }  // namespace
 

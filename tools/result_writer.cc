@@ -307,7 +307,6 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"base", EllipseJson(cones.base(id))},
                   {"base_support", Round2(cones.base_support(id))},
                   {"asymmetry", Round2(cones.asymmetry(id))},
-                  {"interior_edges", Round2(cones.interior(id))},
                   {"sig", cones.sig(id)},
                   {"masked_by", MaskedJson(cones.masked_by(id))}});
   }
