@@ -38,6 +38,7 @@ void ConeStore::Clear() {
   side_[1].clear();
   base_support_.clear();
   asymmetry_.clear();
+  polarity_.clear();
   sig_.clear();
   masked_by_.clear();
 }
@@ -51,6 +52,7 @@ void ConeStore::Reserve(std::size_t n) {
   side_[1].reserve(n);
   base_support_.reserve(n);
   asymmetry_.reserve(n);
+  polarity_.reserve(n);
   sig_.reserve(n);
   masked_by_.reserve(n);
 }
@@ -67,6 +69,7 @@ ConeId ConeStore::Append(ConeKind kind, Vec2 apex, const Ellipse& base, uint32_t
   side_[1].push_back(side1);
   base_support_.push_back(base_support);
   asymmetry_.push_back(asymmetry);
+  polarity_.push_back(1.0f);
   sig_.push_back(sig);
   masked_by_.push_back(ConeId());
   return id;
@@ -84,13 +87,14 @@ std::vector<Vec2> ConeStore::Outline(ConeId c) const {
 
 std::vector<std::size_t> ConeStore::ColumnSizes() const {
   return {kind_.size(),    apex_.size(),         base_.size(),      ellipse_.size(),
-          side_[0].size(), side_[1].size(),      base_support_.size(), asymmetry_.size(),
+          side_[0].size(), side_[1].size(),      base_support_.size(), asymmetry_.size(), polarity_.size(),
           sig_.size(),     masked_by_.size()};
 }
 
 void ConeFormer::Prepare(const ConeOptions& options, const uint8_t* edges, int width,
-                         int height) {
+                         int height, const EdgeMapView& gradient) {
   options_ = options;
+  gradient_ = gradient;
   edges_ = edges;
   width_ = width;
   height_ = height;
@@ -219,6 +223,22 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   const double support = static_cast<double>(best) / samples;
   if (support < options_.min_base_support || best_depth < options_.min_base_depth_px) return;
   if (Known(ConeId::kInvalid, o0, o1)) return;
+  // One contrast sign along the sides (outward: away from the other side) and the base.
+  Polarity polarity;
+  const Vec2 s0 = Normalized(f0.point - tip), s1 = Normalized(f1.point - tip);
+  Vec2 n0{-s0.y, s0.x}, n1{-s1.y, s1.x};
+  if (Dot(n0, f1.point - tip) > 0) n0 = n0 * -1.0;
+  if (Dot(n1, f0.point - tip) > 0) n1 = n1 * -1.0;
+  polarity.CountSegment(gradient_, tip, f0.point, n0);
+  polarity.CountSegment(gradient_, tip, f1.point, n1);
+  const double depth = std::max(kDepthStep, best_depth);
+  for (int k = 0; k < samples; ++k) {
+    const double t = -1 + 2 * (k + 0.5) / samples, q = std::sqrt(1 - t * t);
+    const Vec2 p = mid + u * (a * t) + n * (depth * q);
+    // The ellipse's outward normal there, (x / a^2, y / b^2) in its own frame.
+    polarity.Count(gradient_, p, Normalized(u * (t / a) + n * (q / depth)));
+  }
+  if (polarity.consistency() < options_.min_polarity) return;
   Ellipse base;
   base.cx = mid.x;
   base.cy = mid.y;
@@ -233,6 +253,7 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   const ConeId id = store_.Append(ConeKind::kDrawnBase, tip, base, ConeId::kInvalid, o0, o1,
                                   static_cast<float>(support), static_cast<float>(asym),
                                   static_cast<float>(sig));
+  store_.set_polarity(id, static_cast<float>(polarity.consistency()));
   out.push_back(id);
   Mask();
 }

@@ -47,7 +47,10 @@ struct ConeOptions {
   // silhouette; perspective on the rendered scenes keeps it above 0.85).
   double min_side_balance = 0.6;
   // Way 2: the base half-ellipse (see above) must be covered along this fraction of it.
-  double min_base_support = 0.6;
+  // The front half of a cone's base rim is never hidden by the cone itself: with 0.6, false
+  // cones on playground-seq had a median support of 0.74 against 1.0 for true ones (0.9 at
+  // the 10th percentile); docs/RESULTS.md, "Cylinders and cones", has the ablation.
+  double min_base_support = 0.85;
   // Way 2: base depths tried, up to this fraction of the base's half-width (a camera at most
   // 30 degrees above the base plane: b / a = sin 30).
   double max_base_depth = 0.5;
@@ -60,6 +63,10 @@ struct ConeOptions {
   // Masking: two hypotheses of one cone overlap by far more than this; cones side by side
   // (their boxes touch) far less.
   double mask_overlap = 0.3;
+  // Way 2: the sides and the base have one contrast sign (see Polarity) at this share of their
+  // edge samples or more. The true cones of playground-seq score 0.97 or more; at 0.8 it
+  // removed 60 % of the false cones (docs/RESULTS.md, "Cylinders and cones").
+  double min_polarity = 0.9;
   // Way 2: the angle at the tip between the far ends of the side chains is at least this
   // (rad): the grouper's apex junctions test only the lines at the tip, and a chain can bend
   // away from them; the rendered cones' tips are 0.2-0.25 rad, and narrower "cones" are
@@ -87,6 +94,8 @@ class ConeStore {
   uint32_t side(ConeId c, int k) const { return side_[k][c.value]; }  // original line ids
   float base_support(ConeId c) const { return base_support_[c.value]; }
   float asymmetry(ConeId c) const { return asymmetry_[c.value]; }
+  float polarity(ConeId c) const { return polarity_[c.value]; }  // Polarity::consistency
+  void set_polarity(ConeId c, float v) { polarity_[c.value] = v; }
   float sig(ConeId c) const { return sig_[c.value]; }
   ConeId masked_by(ConeId c) const { return masked_by_[c.value]; }
   bool masked(ConeId c) const { return masked_by_[c.value].valid(); }
@@ -101,13 +110,15 @@ class ConeStore {
   std::vector<Ellipse> base_;
   std::vector<uint32_t> ellipse_;
   std::array<std::vector<uint32_t>, 2> side_;
-  std::vector<float> base_support_, asymmetry_, sig_;
+  std::vector<float> base_support_, asymmetry_, polarity_, sig_;
   std::vector<ConeId> masked_by_;
 };
 
 class ConeFormer {
  public:
-  void Prepare(const ConeOptions& options, const uint8_t* edges, int width, int height);
+  // `gradient` (may be empty: no polarity test) must outlive the frame's use.
+  void Prepare(const ConeOptions& options, const uint8_t* edges, int width, int height,
+               const EdgeMapView& gradient);
   void Reserve(uint32_t cones);
   // New junctions; the cones they complete go to the store and their ids to `out` (cleared
   // first). `tip` is an apex or an L-junction: lines (pieces) with their ends at the tip.
@@ -125,6 +136,7 @@ class ConeFormer {
 
   ConeOptions options_;
   const uint8_t* edges_ = nullptr;
+  EdgeMapView gradient_;
   int width_ = 0, height_ = 0;
   ConeStore store_;
   std::vector<uint32_t> order_;

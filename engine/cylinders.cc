@@ -49,6 +49,7 @@ void CylinderStore::Clear() {
   geometry_.clear();
   far_support_.clear();
   interior_.clear();
+  polarity_.clear();
   sig_.clear();
   masked_by_.clear();
 }
@@ -63,6 +64,7 @@ void CylinderStore::Reserve(std::size_t n) {
   geometry_.reserve(n);
   far_support_.reserve(n);
   interior_.reserve(n);
+  polarity_.reserve(n);
   sig_.reserve(n);
   masked_by_.reserve(n);
 }
@@ -81,6 +83,7 @@ CylinderId CylinderStore::Append(CylinderKind kind, const Ellipse& cap0, const E
   geometry_.push_back(geometry);
   far_support_.push_back(far_support);
   interior_.push_back(0.0f);
+  polarity_.push_back(1.0f);
   sig_.push_back(sig);
   masked_by_.push_back(CylinderId());
   return id;
@@ -100,12 +103,13 @@ std::vector<Vec2> CylinderStore::Outline(CylinderId c) const {
 std::vector<std::size_t> CylinderStore::ColumnSizes() const {
   return {kind_.size(),      cap_[0].size(),     cap_[1].size(), ellipse_[0].size(),
           ellipse_[1].size(), side_[0].size(),    side_[1].size(), geometry_.size(),
-          far_support_.size(), interior_.size(), sig_.size(), masked_by_.size()};
+          far_support_.size(), interior_.size(), polarity_.size(), sig_.size(), masked_by_.size()};
 }
 
 void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edges, int width,
-                             int height) {
+                             int height, const EdgeMapView& gradient) {
   options_ = options;
+  gradient_ = gradient;
   edges_ = edges;
   width_ = width;
   height_ = height;
@@ -343,6 +347,31 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
   if (Known(e, CylinderId::kInvalid, ej.line(a), ej.line(b), Vec2{far.cx, far.cy})) return;
   const double interior = Interior(edges_, width_, height_, cap, far, options_.interior_shrink);
   if (interior > options_.max_interior_edges) return;
+  // One contrast sign along the silhouette (measured only when asked for).
+  Polarity polarity;
+  if (options_.min_polarity > 0) {
+    const std::array<Vec2, 2> far_vertex = {EllipseVertex(far, 0), EllipseVertex(far, 1)};
+    for (int k = 0; k < 2; ++k) {
+      Vec2 n{-dir.y, dir.x};
+      if (Dot(n, v[1 - k] - v[k]) > 0) n = n * -1.0;
+      polarity.CountSegment(gradient_, v[k], far_vertex[k], n);
+    }
+    const auto rim_half = [&](const Ellipse& rim, Vec2 side) {
+      const Vec2 ax = EllipseAxis(rim), nx{-ax.y, ax.x};
+      const int m =
+          std::max(16, static_cast<int>(2 * kPi * std::sqrt((rim.a * rim.a + rim.b * rim.b) / 2)));
+      for (int k = 0; k < m; ++k) {
+        const double t = 2 * kPi * k / m;
+        const Vec2 p = EllipsePoint(rim, t);
+        if (Dot(p - Vec2{rim.cx, rim.cy}, side) <= 0) continue;
+        polarity.Count(gradient_, p,
+                       Normalized(ax * (std::cos(t) / rim.a) + nx * (std::sin(t) / rim.b)));
+      }
+    };
+    rim_half(far, dir);
+    rim_half(cap, dir * -1.0);
+  }
+  if (polarity.consistency() < options_.min_polarity) return;
   const double rim = support * kPi * std::sqrt((far.a * far.a + far.b * far.b) / 2);
   const double side = Distance(Vec2{cap.cx, cap.cy}, Vec2{far.cx, far.cy});
   const double evidence = g.ellipse_score(e) + rim + 2 * side;
@@ -352,6 +381,9 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
                                       static_cast<float>(geometry), static_cast<float>(support),
                                       static_cast<float>(sig));
   store_.set_interior(id, static_cast<float>(interior));
+  store_.set_polarity(id, options_.min_polarity > 0
+                              ? static_cast<float>(polarity.consistency())
+                              : -1.0f);
   out.push_back(id);
 }
 

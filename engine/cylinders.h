@@ -51,6 +51,11 @@ struct CylinderOptions {
   // Way 2. The predicted far rim's outer half has an edgel within 1 px along this fraction of
   // its samples (an occluded rim still shows half of it).
   double min_far_support = 0.5;
+  // Way 2: the silhouette -- the sides, the far rim's outer half and the near cap's half
+  // facing away from the body -- has one contrast sign (see Polarity, ConeOptions) at this
+  // share of its edge samples or more. Off (0) by default: at 0.8 it removed a third of the
+  // true cylinders of playground-seq (shaded sides change sign; docs/RESULTS.md).
+  double min_polarity = 0.0;
   // Masking: see above (as ConeOptions::mask_overlap).
   double mask_overlap = 0.3;
   bool one_cap = true;  // way 2 on (off: the reference's two-cap cylinders only)
@@ -82,6 +87,9 @@ class CylinderStore {
   float far_support(CylinderId c) const { return far_support_[c.value]; }  // kOneCap only
   float sig(CylinderId c) const { return sig_[c.value]; }
   float interior(CylinderId c) const { return interior_[c.value]; }  // InteriorEdgeFraction
+  // Polarity::consistency of way 2's silhouette; -1 when not measured (min_polarity 0).
+  float polarity(CylinderId c) const { return polarity_[c.value]; }
+  void set_polarity(CylinderId c, float v) { polarity_[c.value] = v; }
   void set_interior(CylinderId c, float v) { interior_[c.value] = v; }
   CylinderId masked_by(CylinderId c) const { return masked_by_[c.value]; }
   bool masked(CylinderId c) const { return masked_by_[c.value].valid(); }
@@ -94,13 +102,15 @@ class CylinderStore {
   std::vector<CylinderKind> kind_;
   std::array<std::vector<Ellipse>, 2> cap_;
   std::array<std::vector<uint32_t>, 2> ellipse_, side_;
-  std::vector<float> geometry_, far_support_, interior_, sig_;
+  std::vector<float> geometry_, far_support_, interior_, polarity_, sig_;
   std::vector<CylinderId> masked_by_;
 };
 
 class CylinderFormer {
  public:
-  void Prepare(const CylinderOptions& options, const uint8_t* edges, int width, int height);
+  // `gradient` (may be empty: no polarity test) must outlive the frame's use.
+  void Prepare(const CylinderOptions& options, const uint8_t* edges, int width, int height,
+               const EdgeMapView& gradient);
   void Reserve(uint32_t cylinders);
   // A new E-junction: the cylinders it completes go to the store and their ids to `out`
   // (cleared first).
@@ -125,6 +135,7 @@ class CylinderFormer {
 
   CylinderOptions options_;
   const uint8_t* edges_ = nullptr;
+  EdgeMapView gradient_;
   int width_ = 0, height_ = 0;
   CylinderStore store_;
   std::vector<uint32_t> order_;

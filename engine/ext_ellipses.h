@@ -16,6 +16,7 @@
 
 #include "engine/geometry.h"
 #include "engine/line_grouping.h"
+#include "kernels/edges.h"
 
 namespace gestalt {
 
@@ -119,6 +120,46 @@ inline double HalfEllipseSupport(const uint8_t* edges, int width, int height, co
   }
   return total > 0 ? static_cast<double>(hit) / total : 0.0;
 }
+
+// Contrast polarity along a silhouette: a solid object on one background is darker (or
+// lighter) than it all around, so the image gradient at its outline points the same way
+// relative to the outward normal everywhere; an outline made of unrelated edges has no such
+// rule. Count() adds the sign at the strongest edge pixel within 1 px of p (none: no vote).
+struct Polarity {
+  int inward = 0, outward = 0;
+  void Count(const EdgeMapView& edges, Vec2 p, Vec2 normal) {
+    if (edges.gx == nullptr) return;
+    const long x = RoundToPixel(p.x), y = RoundToPixel(p.y);
+    int best = 0;
+    double dot = 0;
+    for (long yy = y - 1; yy <= y + 1; ++yy) {
+      if (yy < 0 || yy >= edges.height) continue;
+      for (long xx = x - 1; xx <= x + 1; ++xx) {
+        if (xx < 0 || xx >= edges.width) continue;
+        const std::size_t i = static_cast<std::size_t>(yy) * edges.width + xx;
+        if (edges.state[i] != kEdgePixelState) continue;
+        const int gx = edges.gx[i], gy = edges.gy[i];
+        const int m = gx * gx + gy * gy;
+        if (m > best) {
+          best = m;
+          dot = gx * normal.x + gy * normal.y;
+        }
+      }
+    }
+    if (best == 0) return;
+    (dot > 0 ? outward : inward) += 1;
+  }
+  // Samples along the segment a -> b (every pixel), normal `normal`.
+  void CountSegment(const EdgeMapView& edges, Vec2 a, Vec2 b, Vec2 normal) {
+    const int n = std::max(2, static_cast<int>(Distance(a, b)));
+    for (int k = 1; k < n; ++k) Count(edges, a + (b - a) * (static_cast<double>(k) / n), normal);
+  }
+  int votes() const { return inward + outward; }
+  // The share of the majority sign (1 without votes).
+  double consistency() const {
+    return votes() > 0 ? static_cast<double>(std::max(inward, outward)) / votes() : 1.0;
+  }
+};
 
 // Axis-aligned bounding box of a hypothesis, for masking by overlap.
 struct Box {

@@ -7,7 +7,7 @@ namespace gestalt {
 
 void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
                           const LowLevelSummary& low_level, const GestaltOptions& options,
-                          const EllipseStore* ellipses) {
+                          const EllipseStore* ellipses, const EdgeMapView& gradient) {
   grouper_.Prepare(lines, segments, low_level, options.lines, ellipses);
   closures_.Prepare(options.closures);
   rectangles_.Prepare(low_level.width, low_level.height, options.rectangles);
@@ -25,8 +25,8 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
     }
   }
   cubes_.Prepare(options.cubes, edge_map_.data(), w, h);
-  cylinders_.Prepare(options.cylinders, edge_map_.data(), w, h);
-  cones_.Prepare(options.cones, edge_map_.data(), w, h);
+  cylinders_.Prepare(options.cylinders, edge_map_.data(), w, h, gradient);
+  cones_.Prepare(options.cones, edge_map_.data(), w, h, gradient);
 }
 
 void GestaltTree::Reserve(const GestaltCapacity& c) {

@@ -134,10 +134,11 @@ class GestaltTree {
   // them only cones with drawn bases (engine/cones.h, way 2) can be found.
   void Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
                const LowLevelSummary& low_level, const GestaltOptions& options,
-               const EllipseStore* ellipses = nullptr);
+               const EllipseStore* ellipses = nullptr, const EdgeMapView& gradient = {});
   // The whole frame of the low-level stage: its lines, segments, summary and ellipses.
   void Prepare(const LowLevelFrame& frame, const GestaltOptions& options) {
-    Prepare(frame.lines(), frame.segments(), frame.summary(), options, &frame.ellipses());
+    Prepare(frame.lines(), frame.segments(), frame.summary(), options, &frame.ellipses(),
+            frame.edge_map());
   }
   // Grows until the budget is spent or nothing can grow; cycles count across calls. The
   // observer sees every new hypothesis of every type (GestaltEvent).

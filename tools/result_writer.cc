@@ -295,6 +295,7 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"geometry", Round2(cyl.geometry(id))},
                   {"far_support", Round2(cyl.far_support(id))},
                   {"interior_edges", Round2(cyl.interior(id))},
+                  {"polarity", Round2(cyl.polarity(id))},
                   {"sig", cyl.sig(id)},
                   {"masked_by", MaskedJson(cyl.masked_by(id))}});
   }
@@ -307,6 +308,7 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"base", EllipseJson(cones.base(id))},
                   {"base_support", Round2(cones.base_support(id))},
                   {"asymmetry", Round2(cones.asymmetry(id))},
+                  {"polarity", Round2(cones.polarity(id))},
                   {"sig", cones.sig(id)},
                   {"masked_by", MaskedJson(cones.masked_by(id))}});
   }
