@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 namespace gestalt {
 namespace {
@@ -178,14 +179,20 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   if (o0 == o1) return;
   const ChainEnd f0 = ChainFar(g, o0, end0), f1 = ChainFar(g, o1, end1);
   const double l0 = Distance(tip, f0.point), l1 = Distance(tip, f1.point);
+  // Both lines at the tip reach it (an L-junction's corner may lie far beyond its lines' ends: two
+  // sides of a flat ellipse "meet" outside it).
+  for (const auto& [piece, end] : {std::pair{line0, end0}, std::pair{line1, end1}}) {
+    const double length = g.lines().length(LineId(piece));
+    const double tol = std::max(options_.min_apex_gap_px, options_.max_apex_gap * length);
+    if (Distance(tip, LineEndPoint(g.lines(), piece, end)) > tol) return;
+  }
   if (std::min(l0, l1) < options_.min_side_balance * std::max(l0, l1)) return;
   const Vec2 chord = f1.point - f0.point;
   const double w = Norm(chord);
   if (w < options_.min_base_px) return;
-  if (std::acos(std::clamp(Dot(Normalized(f0.point - tip), Normalized(f1.point - tip)), -1.0,
-                           1.0)) < options_.min_apex_angle) {
-    return;
-  }
+  const double tip_angle =
+      std::acos(std::clamp(Dot(Normalized(f0.point - tip), Normalized(f1.point - tip)), -1.0, 1.0));
+  if (tip_angle < options_.min_apex_angle || tip_angle > options_.max_apex_angle) return;
   const double asym = Asymmetry(f0.point, f1.point, tip);
   if (asym < 0) return;
   // The base: the front half of an ellipse over the chord, bulging away from the tip.

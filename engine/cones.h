@@ -56,8 +56,10 @@ struct ConeOptions {
   double max_base_depth = 0.5;
   // Way 2: the base is at least this wide (px): below it, any two close line ends would do.
   double min_base_px = 6.0;
-  // Way 1: the chains' far ends lie within max(min_apex_gap_px, max_apex_gap x side) of the
-  // apex (as the grouper's apex junctions, LineGroupingOptions).
+  // The sides' ends lie within max(min_apex_gap_px, max_apex_gap x side) of the apex (as the
+  // grouper's apex junctions, LineGroupingOptions): way 1 the chains' far ends, way 2 the
+  // lines at the tip (side: the line's own length; an L-junction's corner can lie far beyond
+  // the short pieces of a curve).
   double min_apex_gap_px = 4.0;
   double max_apex_gap = 0.2;
   // Masking: two hypotheses of one cone overlap by far more than this; cones side by side
@@ -72,6 +74,10 @@ struct ConeOptions {
   // away from them; the rendered cones' tips are 0.2-0.25 rad, and narrower "cones" are
   // mostly the two edges of one long band (a baseboard, a cylinder's side and its shadow).
   double min_apex_angle = 0.1;
+  // Way 2: ... and at most this (rad; 86 degrees, sides at least 0.73 of the base width).
+  // Flatter "tips" are mostly two pieces of one smooth curve meeting near its flat end (the
+  // end of a filled ellipse made 12 cones in tests/engine/curved_shapes_test.cc).
+  double max_apex_angle = 1.5;
   // Way 2: the base bulges by at least this much (px) -- a cone seen from above its base
   // plane; a straight base is any triangle of lines.
   double min_base_depth_px = 1.0;

@@ -103,6 +103,17 @@ inline bool EdgeNear(const uint8_t* edges, int width, int height, Vec2 p) {
   return false;
 }
 
+// Is there an edgel within r pixels (Chebyshev) of p?
+inline bool EdgeWithin(const uint8_t* edges, int width, int height, Vec2 p, int r) {
+  const long x = RoundToPixel(p.x), y = RoundToPixel(p.y);
+  for (long yy = std::max(0L, y - r); yy <= std::min<long>(height - 1, y + r); ++yy) {
+    for (long xx = std::max(0L, x - r); xx <= std::min<long>(width - 1, x + r); ++xx) {
+      if (edges[yy * width + xx] != 0) return true;
+    }
+  }
+  return false;
+}
+
 // Fraction of the points of `e` on the side of direction `side` from its centre (the half of
 // the ellipse that faces `side`), sampled about every pixel, with an edgel within 1 px.
 // Points outside the image count as unsupported.

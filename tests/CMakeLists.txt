@@ -50,6 +50,9 @@ gestalt_add_test(engine gestalt_tree_test
 gestalt_add_test(engine line_grouping_test
   SOURCES engine/line_grouping_test.cc
   DEPS gestalt::engine gestalt_test_support)
+gestalt_add_test(engine curved_shapes_test
+  SOURCES engine/curved_shapes_test.cc
+  DEPS gestalt::engine gestalt_test_support opencv_imgproc)
 gestalt_add_test(engine ellipses_test
   SOURCES engine/ellipses_test.cc
   DEPS gestalt::engine gestalt_test_support opencv_imgproc)

@@ -520,6 +520,12 @@ TEST(LineGrouper, ObserverSeesEveryJunctionAsItIsCreated) {
         case JunctionType::kT:
           EXPECT_EQ(e.id + 1, grouper.t_junctions().Size());
           break;
+        case JunctionType::kE:
+          EXPECT_EQ(e.id + 1, grouper.e_junctions().Size());
+          break;
+        case JunctionType::kApex:
+          EXPECT_EQ(e.id + 1, grouper.apexes().Size());
+          break;
       }
       events.push_back(e);
     };

@@ -1,0 +1,196 @@
+// Tests of the curved branch of the Gestalt tree (engine/cylinders.h, engine/cones.h) on drawn
+// images: a standing and a lying cylinder and a cone yield their shape with an outline IoU of
+// at least 0.8 against the drawn silhouette (issue 6); an ellipse alone yields no cylinder;
+// E-junctions attach the side lines to the cap's vertices; runs with the same cycles and seed
+// give the same shapes; more cycles never lose a shape.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "engine/gestalt_tree.h"
+#include "engine/low_level.h"
+#include "tests/support/synthetic_images.h"
+
+namespace gestalt {
+namespace {
+
+using testing::FillPolygon;
+using testing::FlatImage;
+using testing::ViewOfMat;
+
+constexpr int64_t kManyCycles = 40000;
+constexpr double kMinIoU = 0.8;  // issue 6
+constexpr double kPi = 3.14159265358979323846;
+const cv::Size kSize(320, 260);
+
+struct Frame {
+  explicit Frame(const cv::Mat& gray, uint64_t seed = 1) {
+    RunLowLevelSerial(ViewOfMat(gray), LowLevelOptions{}, low_level);
+    GestaltOptions o;
+    o.lines.seed = seed;
+    tree.Prepare(low_level, o);
+  }
+  Frame(const Frame&) = delete;
+  Frame& operator=(const Frame&) = delete;
+  LowLevelFrame low_level;
+  GestaltTree tree;
+};
+
+std::vector<cv::Point2d> EllipsePoints(const Ellipse& e, int n = 64) {
+  std::vector<cv::Point2d> p;
+  for (int k = 0; k < n; ++k) {
+    const Vec2 q = EllipsePoint(e, 2 * kPi * k / n);
+    p.push_back({q.x, q.y});
+  }
+  return p;
+}
+
+std::vector<cv::Point2d> Hull(const std::vector<cv::Point2d>& p) {
+  std::vector<cv::Point2f> f(p.begin(), p.end()), h;
+  cv::convexHull(f, h);
+  return {h.begin(), h.end()};
+}
+
+// IoU of two convex polygons, rasterised at 4x (within a percent at these sizes).
+double IoU(const std::vector<cv::Point2d>& a, const std::vector<Vec2>& b) {
+  constexpr int kScale = 4;
+  cv::Mat ma = cv::Mat::zeros(kSize * kScale, CV_8U), mb = ma.clone();
+  const auto fill = [&](cv::Mat& m, const std::vector<cv::Point2d>& poly) {
+    std::vector<cv::Point> q;
+    for (const auto& p : poly) {
+      q.emplace_back(static_cast<int>(std::lround(p.x * kScale)),
+                     static_cast<int>(std::lround(p.y * kScale)));
+    }
+    cv::fillConvexPoly(m, q, cv::Scalar(1));
+  };
+  fill(ma, a);
+  std::vector<cv::Point2d> pb;
+  for (const Vec2& v : b) pb.push_back({v.x, v.y});
+  fill(mb, pb);
+  const double inter = cv::countNonZero(ma & mb), uni = cv::countNonZero(ma | mb);
+  return uni > 0 ? inter / uni : 0;
+}
+
+// A cylinder drawn as its body (the hull of both caps) and its near cap on top.
+cv::Mat DrawCylinder(const Ellipse& near, const Ellipse& far, uint8_t body, uint8_t cap,
+                     std::vector<cv::Point2d>& silhouette) {
+  cv::Mat img = FlatImage(kSize, 200);
+  std::vector<cv::Point2d> both = EllipsePoints(near);
+  for (const auto& p : EllipsePoints(far)) both.push_back(p);
+  silhouette = Hull(both);
+  FillPolygon(img, silhouette, body);
+  FillPolygon(img, EllipsePoints(near), cap);
+  return img;
+}
+
+double BestCylinderIoU(const GestaltTree& tree, const std::vector<cv::Point2d>& truth) {
+  double best = 0;
+  const CylinderStore& c = tree.cylinders();
+  for (uint32_t i = 0; i < c.Size(); ++i) {
+    if (c.masked(CylinderId(i))) continue;
+    best = std::max(best, IoU(truth, c.Outline(CylinderId(i))));
+  }
+  return best;
+}
+
+double BestConeIoU(const GestaltTree& tree, const std::vector<cv::Point2d>& truth) {
+  double best = 0;
+  const ConeStore& c = tree.cones();
+  for (uint32_t i = 0; i < c.Size(); ++i) {
+    if (c.masked(ConeId(i))) continue;
+    best = std::max(best, IoU(truth, c.Outline(ConeId(i))));
+  }
+  return best;
+}
+
+uint32_t Unmasked(const CylinderStore& c) {
+  uint32_t n = 0;
+  for (uint32_t i = 0; i < c.Size(); ++i) n += c.masked(CylinderId(i)) ? 0 : 1;
+  return n;
+}
+
+// A standing cylinder seen from above: the top cap whole, the bottom rim's front half. (With
+// b = 12 px here, a / b = 3.3, the ellipse stage finds no top cap: the arcs of a flat cap whose
+// lower rim meets the sides break up at the vertices; docs/RESULTS.md, "Cylinders and cones".)
+TEST(Cylinders, StandingCylinderHasItsOutline) {
+  const Ellipse top{160, 70, 40, 18, 0}, bottom{160, 190, 40, 18, 0};
+  std::vector<cv::Point2d> truth;
+  const cv::Mat img = DrawCylinder(top, bottom, 90, 150, truth);
+  Frame f(img);
+  ASSERT_GE(f.low_level.ellipses().Size(), 1u);
+  f.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_GE(f.tree.grouper().e_junctions().Size(), 2u);
+  EXPECT_GE(BestCylinderIoU(f.tree, truth), kMinIoU);
+}
+
+// A lying cylinder with its near cap toward the camera and the body receding to the left.
+TEST(Cylinders, LyingCylinderHasItsOutline) {
+  const Ellipse near{230, 130, 45, 26, kPi / 2}, far{100, 130, 40, 23, kPi / 2};
+  std::vector<cv::Point2d> truth;
+  const cv::Mat img = DrawCylinder(near, far, 70, 140, truth);
+  Frame f(img);
+  f.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_GE(BestCylinderIoU(f.tree, truth), kMinIoU);
+}
+
+TEST(Cylinders, EllipseAloneIsNoCylinder) {
+  cv::Mat img = FlatImage(kSize, 200);
+  FillPolygon(img, EllipsePoints(Ellipse{160, 130, 60, 30, 0.3}), 80);
+  Frame f(img);
+  ASSERT_GE(f.low_level.ellipses().Size(), 1u);
+  f.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_EQ(f.tree.cylinders().Size(), 0u);
+  EXPECT_EQ(f.tree.cones().Size(), 0u);
+}
+
+// A cone seen from above its base: the apex and the front half of the base rim.
+TEST(Cones, DrawnConeHasItsOutline) {
+  cv::Mat img = FlatImage(kSize, 200);
+  std::vector<cv::Point2d> pts = EllipsePoints(Ellipse{160, 200, 36, 9, 0});
+  pts.push_back({160, 40});
+  const std::vector<cv::Point2d> truth = Hull(pts);
+  FillPolygon(img, truth, 70);
+  Frame f(img);
+  f.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_GE(f.tree.grouper().apexes().Size(), 1u);
+  EXPECT_GE(BestConeIoU(f.tree, truth), kMinIoU);
+  EXPECT_EQ(Unmasked(f.tree.cylinders()), 0u);
+}
+
+// Same image, seed and cycles: the same cylinders and cones; more cycles keep them.
+TEST(CurvedShapes, DeterministicAndMonotone) {
+  const Ellipse top{160, 70, 40, 18, 0}, bottom{160, 190, 40, 18, 0};
+  std::vector<cv::Point2d> truth;
+  const cv::Mat img = DrawCylinder(top, bottom, 90, 150, truth);
+  Frame a(img, 7), b(img, 7);
+  a.tree.Run(Budget::Cycles(3000));
+  b.tree.Run(Budget::Cycles(3000));
+  ASSERT_EQ(a.tree.cylinders().Size(), b.tree.cylinders().Size());
+  for (uint32_t i = 0; i < a.tree.cylinders().Size(); ++i) {
+    const CylinderId id(i);
+    EXPECT_EQ(a.tree.cylinders().sig(id), b.tree.cylinders().sig(id));
+    EXPECT_EQ(a.tree.cylinders().cap(id, 1).cx, b.tree.cylinders().cap(id, 1).cx);
+  }
+  ASSERT_EQ(a.tree.grouper().e_junctions().Size(), b.tree.grouper().e_junctions().Size());
+  const uint32_t before = a.tree.cylinders().Size();
+  a.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_GE(a.tree.cylinders().Size(), before);
+  EXPECT_GE(BestCylinderIoU(a.tree, truth), kMinIoU);
+}
+
+TEST(CurvedShapes, StoreColumnsStayEqual) {
+  const Ellipse top{160, 70, 40, 18, 0}, bottom{160, 190, 40, 18, 0};
+  std::vector<cv::Point2d> truth;
+  Frame f(DrawCylinder(top, bottom, 90, 150, truth));
+  f.tree.Run(Budget::Cycles(kManyCycles));
+  for (const auto& sizes : {f.tree.cylinders().ColumnSizes(), f.tree.cones().ColumnSizes(),
+                            f.tree.grouper().e_junctions().ColumnSizes()}) {
+    for (const std::size_t n : sizes) EXPECT_EQ(n, sizes.front());
+  }
+}
+
+}  // namespace
+}  // namespace gestalt
