@@ -87,13 +87,13 @@ std::vector<Vec2> ConeStore::Outline(ConeId c) const {
 }
 
 std::vector<std::size_t> ConeStore::ColumnSizes() const {
-  return {kind_.size(),    apex_.size(),         base_.size(),      ellipse_.size(),
-          side_[0].size(), side_[1].size(),      base_support_.size(), asymmetry_.size(), polarity_.size(),
-          sig_.size(),     masked_by_.size()};
+  return {kind_.size(),     apex_.size(),    base_.size(),         ellipse_.size(),
+          side_[0].size(),  side_[1].size(), base_support_.size(), asymmetry_.size(),
+          polarity_.size(), sig_.size(),     masked_by_.size()};
 }
 
-void ConeFormer::Prepare(const ConeOptions& options, const uint8_t* edges, int width,
-                         int height, const EdgeMapView& gradient) {
+void ConeFormer::Prepare(const ConeOptions& options, const uint8_t* edges, int width, int height,
+                         const EdgeMapView& gradient) {
   options_ = options;
   gradient_ = gradient;
   edges_ = edges;
@@ -164,9 +164,9 @@ void ConeFormer::OnEJunction(const LineGrouper& g, EJunctionId j, std::vector<Co
     const double asym = Asymmetry(v[0], v[1], apex);
     if (asym < 0) continue;
     const double sig = g.ellipse_score(e) * (1 - asym / options_.max_asymmetry);
-    const ConeId id = store_.Append(ConeKind::kEllipseBase, apex, base, e, ej.line(at[0]),
-                                    ej.line(at[1]), 1.0f, static_cast<float>(asym),
-                                    static_cast<float>(sig));
+    const ConeId id =
+        store_.Append(ConeKind::kEllipseBase, apex, base, e, ej.line(at[0]), ej.line(at[1]), 1.0f,
+                      static_cast<float>(asym), static_cast<float>(sig));
     out.push_back(id);
   }
   if (!out.empty()) Mask();
@@ -208,7 +208,8 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   for (const double t : {-0.5, 0.0, 0.5}) {
     bool found = false;
     for (double depth = 0; depth <= max_depth + 1e-9 && !found; depth += 1.0) {
-      found = EdgeNear(edges_, width_, height_, mid + u * (a * t) + n * (depth * std::sqrt(1 - t * t)));
+      found =
+          EdgeNear(edges_, width_, height_, mid + u * (a * t) + n * (depth * std::sqrt(1 - t * t)));
     }
     if (!found) return;
   }
@@ -257,9 +258,9 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   // The base's supported length: a cone is found through its base (reference: sig of the
   // ellipse); long sides are no better evidence of a cone (the longest tips are bands).
   const double sig = support * 2 * a * (1 - asym / options_.max_asymmetry);
-  const ConeId id = store_.Append(ConeKind::kDrawnBase, tip, base, ConeId::kInvalid, o0, o1,
-                                  static_cast<float>(support), static_cast<float>(asym),
-                                  static_cast<float>(sig));
+  const ConeId id =
+      store_.Append(ConeKind::kDrawnBase, tip, base, ConeId::kInvalid, o0, o1,
+                    static_cast<float>(support), static_cast<float>(asym), static_cast<float>(sig));
   store_.set_polarity(id, static_cast<float>(polarity.consistency()));
   out.push_back(id);
   Mask();

@@ -101,9 +101,10 @@ std::vector<Vec2> CylinderStore::Outline(CylinderId c) const {
 }
 
 std::vector<std::size_t> CylinderStore::ColumnSizes() const {
-  return {kind_.size(),      cap_[0].size(),     cap_[1].size(), ellipse_[0].size(),
-          ellipse_[1].size(), side_[0].size(),    side_[1].size(), geometry_.size(),
-          far_support_.size(), interior_.size(), polarity_.size(), sig_.size(), masked_by_.size()};
+  return {kind_.size(),        cap_[0].size(),   cap_[1].size(),   ellipse_[0].size(),
+          ellipse_[1].size(),  side_[0].size(),  side_[1].size(),  geometry_.size(),
+          far_support_.size(), interior_.size(), polarity_.size(), sig_.size(),
+          masked_by_.size()};
 }
 
 void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edges, int width,
@@ -149,8 +150,7 @@ double CylinderFormer::Geometry(const std::array<Vec2, 2>& va, const std::array<
   return sum;
 }
 
-bool CylinderFormer::Known(uint32_t e0, uint32_t e1, uint32_t s0, uint32_t s1,
-                           Vec2 far) const {
+bool CylinderFormer::Known(uint32_t e0, uint32_t e1, uint32_t s0, uint32_t s1, Vec2 far) const {
   for (uint32_t c = 0; c < store_.Size(); ++c) {
     const CylinderId id(c);
     const uint32_t f0 = store_.ellipse(id, 0), f1 = store_.ellipse(id, 1);
@@ -254,9 +254,9 @@ void CylinderFormer::TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId
   const double sides = Distance(pa[0], pb[0]) + Distance(pa[1], pb[1]);
   const double evidence = g.ellipse_score(ea) + g.ellipse_score(eb) + sides;
   const double sig = evidence * (1 - geometry / (6 * options_.max_angle));
-  const CylinderId id = store_.Append(CylinderKind::kTwoCaps, ca, cb, ea, eb, ej.line(a),
-                                      CylinderId::kInvalid, static_cast<float>(geometry), 1.0f,
-                                      static_cast<float>(sig));
+  const CylinderId id =
+      store_.Append(CylinderKind::kTwoCaps, ca, cb, ea, eb, ej.line(a), CylinderId::kInvalid,
+                    static_cast<float>(geometry), 1.0f, static_cast<float>(sig));
   store_.set_interior(id, static_cast<float>(interior));
   out.push_back(id);
 }
@@ -330,10 +330,12 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
     for (double t = t_min; t <= longest + step; t += step) {
       const Vec2 centre = Vec2{cap.cx, cap.cy} + dir * t;
       int hit = 0;
-      for (int k = 0; k < m; ++k) hit += EdgeNear(edges_, width_, height_, centre + half[k]) ? 1 : 0;
+      for (int k = 0; k < m; ++k)
+        hit += EdgeNear(edges_, width_, height_, centre + half[k]) ? 1 : 0;
       const double sup = static_cast<double>(hit) / m;
       // Ties: the farther rim (the silhouette is the outermost), then the larger.
-      if (sup > support || (sup == support && t > Distance(Vec2{far.cx, far.cy}, Vec2{cap.cx, cap.cy}))) {
+      if (sup > support ||
+          (sup == support && t > Distance(Vec2{far.cx, far.cy}, Vec2{cap.cx, cap.cy}))) {
         support = sup;
         far = cap;
         far.cx = centre.x;
@@ -377,13 +379,11 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
   const double evidence = g.ellipse_score(e) + rim + 2 * side;
   const double sig = evidence * std::max(0.0, 1 - geometry / (6 * options_.max_angle));
   const CylinderId id = store_.Append(CylinderKind::kOneCap, cap, far, e, CylinderId::kInvalid,
-                                      ej.line(at[0]), ej.line(at[1]),
-                                      static_cast<float>(geometry), static_cast<float>(support),
-                                      static_cast<float>(sig));
+                                      ej.line(at[0]), ej.line(at[1]), static_cast<float>(geometry),
+                                      static_cast<float>(support), static_cast<float>(sig));
   store_.set_interior(id, static_cast<float>(interior));
-  store_.set_polarity(id, options_.min_polarity > 0
-                              ? static_cast<float>(polarity.consistency())
-                              : -1.0f);
+  store_.set_polarity(
+      id, options_.min_polarity > 0 ? static_cast<float>(polarity.consistency()) : -1.0f);
   out.push_back(id);
 }
 

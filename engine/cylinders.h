@@ -71,9 +71,9 @@ class CylinderStore {
  public:
   void Clear();
   void Reserve(std::size_t n);
-  CylinderId Append(CylinderKind kind, const Ellipse& cap0, const Ellipse& cap1,
-                    uint32_t ellipse0, uint32_t ellipse1, uint32_t side0, uint32_t side1,
-                    float geometry, float far_support, float sig);
+  CylinderId Append(CylinderKind kind, const Ellipse& cap0, const Ellipse& cap1, uint32_t ellipse0,
+                    uint32_t ellipse1, uint32_t side0, uint32_t side1, float geometry,
+                    float far_support, float sig);
   uint32_t Size() const { return static_cast<uint32_t>(sig_.size()); }
   CylinderKind kind(CylinderId c) const { return kind_[c.value]; }
   // The caps: cap 0 is an ellipse of the frame; cap 1 too for kTwoCaps, else predicted.
@@ -122,10 +122,8 @@ class CylinderFormer {
 
  private:
   void Consider(const LineGrouper& g, EJunctionId j, std::vector<CylinderId>& out);
-  void TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId b,
-                  std::vector<CylinderId>& out);
-  void TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId b,
-                 std::vector<CylinderId>& out);
+  void TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId b, std::vector<CylinderId>& out);
+  void TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId b, std::vector<CylinderId>& out);
   // The L2 angle and length checks for caps whose vertices match as va[k] -> vb[k]; returns
   // the sum of the six angles, or a negative value when a check fails.
   double Geometry(const std::array<Vec2, 2>& va, const std::array<Vec2, 2>& vb, Vec2 axis_a,

@@ -218,11 +218,14 @@ inline double InteriorEdgeFraction(const uint8_t* edges, int width, int height,
   }
   // Orientation of the polygon, so that "inside" is the same side of every edge.
   double area2 = 0;
-  for (std::size_t i = 0; i < poly.size(); ++i) area2 += Cross(poly[i], poly[(i + 1) % poly.size()]);
+  for (std::size_t i = 0; i < poly.size(); ++i)
+    area2 += Cross(poly[i], poly[(i + 1) % poly.size()]);
   const double sign = area2 >= 0 ? 1.0 : -1.0;
   long inside = 0, edge = 0;
-  const long ya = std::max(0L, std::lround(std::ceil(y0))), yb = std::min<long>(height - 1, std::lround(std::floor(y1)));
-  const long xa = std::max(0L, std::lround(std::ceil(x0))), xb = std::min<long>(width - 1, std::lround(std::floor(x1)));
+  const long ya = std::max(0L, std::lround(std::ceil(y0))),
+             yb = std::min<long>(height - 1, std::lround(std::floor(y1)));
+  const long xa = std::max(0L, std::lround(std::ceil(x0))),
+             xb = std::min<long>(width - 1, std::lround(std::floor(x1)));
   for (long y = ya; y <= yb; ++y) {
     for (long x = xa; x <= xb; ++x) {
       const Vec2 p{static_cast<double>(x), static_cast<double>(y)};

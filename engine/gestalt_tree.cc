@@ -192,8 +192,8 @@ Status GestaltOptions::Validate() const {
 }
 
 GestaltCounts GestaltTree::counts() const {
-  return {closures().Size(), rectangles().Size(), flaps().Size(), cubes().Size(),
-          cylinders().Size(), cones().Size(), closures_.searches()};
+  return {closures().Size(),  rectangles().Size(), flaps().Size(),      cubes().Size(),
+          cylinders().Size(), cones().Size(),      closures_.searches()};
 }
 
 }  // namespace gestalt

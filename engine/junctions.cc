@@ -66,9 +66,10 @@ bool EJunctionStore::Has(uint32_t line, uint32_t ellipse) const {
 }
 
 std::vector<std::size_t> EJunctionStore::ColumnSizes() const {
-  return {line_.size(),   ellipse_.size(), next_ellipse_.size(), next_line_.size(),
-          end_.size(),    vertex_.size(),  x_.size(),            y_.size(),
-          gap_line_.size(), gap_axis_.size()};
+  return {line_.size(),      ellipse_.size(), next_ellipse_.size(),
+          next_line_.size(), end_.size(),     vertex_.size(),
+          x_.size(),         y_.size(),       gap_line_.size(),
+          gap_axis_.size()};
 }
 
 void LineEndLinks::Reserve(std::size_t line_ends, std::size_t links) {

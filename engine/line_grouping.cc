@@ -426,8 +426,8 @@ void LineGrouper::EllipseCycle() {
   const int vertex = static_cast<int>(UniformInt(static_cast<uint32_t>(n_l + n_r))) < n_r ? 0 : 1;
   const int inner = static_cast<int>(UniformInt(2));
   // Kind offsets from kEllipseOuterLeft: outer L 0, outer R 1, inner L 2, inner R 3.
-  const int order[4][2] = {{vertex, inner}, {vertex, 1 - inner}, {1 - vertex, inner},
-                           {1 - vertex, 1 - inner}};
+  const int order[4][2] = {
+      {vertex, inner}, {vertex, 1 - inner}, {1 - vertex, inner}, {1 - vertex, 1 - inner}};
   for (const auto& o : order) {
     const SearchLineId id(ellipse_base_ + 4 * e + static_cast<uint32_t>(2 * o[1] + o[0]));
     if (search_.CanGrow(id)) {
@@ -670,10 +670,9 @@ void LineGrouper::CreateE(SearchLineId ellipse_line, SearchLineId line) {
   const double fx = f.x - el.cx, fy = f.y - el.cy;
   const double fu = (fx * u.x + fy * u.y) / el.a, fv = (-fx * u.y + fy * u.x) / el.b;
   if (fu * fu + fv * fv <= 1.0) return;
-  const EJunctionId id =
-      ejct_.Append(orig, end, e, vertex, static_cast<float>(p.x + s * t.x),
-                   static_cast<float>(p.y + s * t.y), static_cast<float>(std::abs(s)),
-                   static_cast<float>(std::abs(g)));
+  const EJunctionId id = ejct_.Append(
+      orig, end, e, vertex, static_cast<float>(p.x + s * t.x), static_cast<float>(p.y + s * t.y),
+      static_cast<float>(std::abs(s)), static_cast<float>(std::abs(g)));
   Inform(JunctionType::kE, id.value);
 }
 

@@ -99,7 +99,7 @@ struct LineGroupingSummary {
   uint32_t t_junctions = 0;
   uint32_t e_junctions = 0;
   uint32_t apexes = 0;
-  uint32_t lines = 0;  // after splits
+  uint32_t lines = 0;     // after splits
   uint32_t ellipses = 0;  // registered (unmasked ellipses of the frame)
   uint32_t splits = 0;
   uint32_t search_lines = 0;
@@ -245,7 +245,7 @@ class LineGrouper {
   std::vector<Ellipse> ellipses_;
   std::vector<EllipseId> ellipse_ids_;
   std::vector<float> ellipse_scores_;
-  uint32_t ellipse_base_ = 0;  // search-line id of ellipse 0's first search line
+  uint32_t ellipse_base_ = 0;           // search-line id of ellipse 0's first search line
   std::vector<uint32_t> ellipse_rank_;  // registered ellipses; the first active_ellipses_ grow
   uint32_t active_ellipses_ = 0;
   std::vector<uint8_t> ellipse_growing_;  // per ellipse: its search lines that can still grow

@@ -214,14 +214,15 @@ nlohmann::json ShapesJson(const GestaltTree& tree) {
   });
   for (uint32_t i : cyl_order) {
     const CylinderId id(i);
-    out.push_back({{"type", "cylinder"},
-                   {"score", cyl.sig(id)},
-                   {"outline", PointsJson(cyl.Outline(id))},
-                   {"kind", cyl.kind(id) == CylinderKind::kTwoCaps ? "two_caps" : "one_cap"},
-                   {"cylinder_id", i},
-                   {"parts",
-                    {{"ellipses", {ellipse_json(cyl.ellipse(id, 0)), ellipse_json(cyl.ellipse(id, 1))}},
-                     {"sides", {piece(cyl.side(id, 0)), piece(cyl.side(id, 1))}}}}});
+    out.push_back(
+        {{"type", "cylinder"},
+         {"score", cyl.sig(id)},
+         {"outline", PointsJson(cyl.Outline(id))},
+         {"kind", cyl.kind(id) == CylinderKind::kTwoCaps ? "two_caps" : "one_cap"},
+         {"cylinder_id", i},
+         {"parts",
+          {{"ellipses", {ellipse_json(cyl.ellipse(id, 0)), ellipse_json(cyl.ellipse(id, 1))}},
+           {"sides", {piece(cyl.side(id, 0)), piece(cyl.side(id, 1))}}}}});
   }
   const ConeStore& cones = tree.cones();
   std::vector<uint32_t> cone_order;
@@ -233,15 +234,16 @@ nlohmann::json ShapesJson(const GestaltTree& tree) {
   });
   for (uint32_t i : cone_order) {
     const ConeId id(i);
-    out.push_back({{"type", "cone"},
-                   {"score", cones.sig(id)},
-                   {"outline", PointsJson(cones.Outline(id))},
-                   {"apex", PointJson(cones.apex(id))},
-                   {"kind", cones.kind(id) == ConeKind::kEllipseBase ? "ellipse_base" : "drawn_base"},
-                   {"cone_id", i},
-                   {"parts",
-                    {{"ellipse", ellipse_json(cones.ellipse(id))},
-                     {"sides", {piece(cones.side(id, 0)), piece(cones.side(id, 1))}}}}});
+    out.push_back(
+        {{"type", "cone"},
+         {"score", cones.sig(id)},
+         {"outline", PointsJson(cones.Outline(id))},
+         {"apex", PointJson(cones.apex(id))},
+         {"kind", cones.kind(id) == ConeKind::kEllipseBase ? "ellipse_base" : "drawn_base"},
+         {"cone_id", i},
+         {"parts",
+          {{"ellipse", ellipse_json(cones.ellipse(id))},
+           {"sides", {piece(cones.side(id, 0)), piece(cones.side(id, 1))}}}}});
   }
   return out;
 }
@@ -272,8 +274,9 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
     nlohmann::json attached = nlohmann::json::array();
     for (EJunctionId j = ej.first_of_ellipse(e); j.valid(); j = ej.next_of_ellipse(j)) {
       const ChainEnd far = ChainFar(g, ej.line(j), ej.end(j));
-      attached.push_back(
-          {{"e_junction", j.value}, {"chain_lines", far.lines}, {"far_point", PointJson(far.point)}});
+      attached.push_back({{"e_junction", j.value},
+                          {"chain_lines", far.lines},
+                          {"far_point", PointJson(far.point)}});
     }
     if (attached.empty()) continue;
     ext.push_back({{"ellipse", e}, {"attached", std::move(attached)}});
@@ -303,14 +306,15 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
   nlohmann::json cn = nlohmann::json::array();
   for (uint32_t i = 0; i < cones.Size(); ++i) {
     const ConeId id(i);
-    cn.push_back({{"kind", cones.kind(id) == ConeKind::kEllipseBase ? "ellipse_base" : "drawn_base"},
-                  {"apex", PointJson(cones.apex(id))},
-                  {"base", EllipseJson(cones.base(id))},
-                  {"base_support", Round2(cones.base_support(id))},
-                  {"asymmetry", Round2(cones.asymmetry(id))},
-                  {"polarity", Round2(cones.polarity(id))},
-                  {"sig", cones.sig(id)},
-                  {"masked_by", MaskedJson(cones.masked_by(id))}});
+    cn.push_back(
+        {{"kind", cones.kind(id) == ConeKind::kEllipseBase ? "ellipse_base" : "drawn_base"},
+         {"apex", PointJson(cones.apex(id))},
+         {"base", EllipseJson(cones.base(id))},
+         {"base_support", Round2(cones.base_support(id))},
+         {"asymmetry", Round2(cones.asymmetry(id))},
+         {"polarity", Round2(cones.polarity(id))},
+         {"sig", cones.sig(id)},
+         {"masked_by", MaskedJson(cones.masked_by(id))}});
   }
   gestalts["e_junctions"] = std::move(ejs);
   gestalts["ext_ellipses"] = std::move(ext);
