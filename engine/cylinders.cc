@@ -303,6 +303,7 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
     if (gamma > options_.max_angle) return;
   }
   geometry += DirectedAngle(s0, s1);
+  if (geometry > options_.max_one_cap_geometry) return;
   // The far rim: the near cap moved along the sides and shrunk by perspective, where its
   // half facing away is best covered by edgels. The side chains only bound the search: they
   // run past the rim where another edge continues them, and a cylinder's silhouette touches
@@ -375,8 +376,8 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
   }
   if (polarity.consistency() < options_.min_polarity) return;
   const double rim = support * kPi * std::sqrt((far.a * far.a + far.b * far.b) / 2);
-  const double side = Distance(Vec2{cap.cx, cap.cy}, Vec2{far.cx, far.cy});
-  const double evidence = g.ellipse_score(e) + rim + 2 * side;
+  // Only the caps count: the sides are bounded by the search, not measured.
+  const double evidence = g.ellipse_score(e) + rim;
   const double sig = evidence * std::max(0.0, 1 - geometry / (6 * options_.max_angle));
   const CylinderId id = store_.Append(CylinderKind::kOneCap, cap, far, e, CylinderId::kInvalid,
                                       ej.line(at[0]), ej.line(at[1]), static_cast<float>(geometry),

@@ -16,7 +16,8 @@
 //     (min_far_support). This is most of the lying cylinders and the standing ones whose
 //     bottom rim is hidden by the body.
 // sig = evidence in pixels (each cap's supported perimeter -- the ellipse's score, or the far
-// rim's supported samples -- plus both side lengths) x (1 - geometry / (6 max_angle)), where
+// rim's supported samples; for two caps also both side lengths) x (1 - geometry /
+// (6 max_angle)), where
 // geometry is the sum of the six angles (L2 uses 100 / geometry, which is infinite for a
 // perfect cylinder). Masking (exact, redone after every new cylinder): a cylinder is masked by
 // the strongest unmasked stronger one whose bounding box overlaps its own by mask_overlap
@@ -51,6 +52,11 @@ struct CylinderOptions {
   // Way 2. The predicted far rim's outer half has an edgel within 1 px along this fraction of
   // its samples (an occluded rim still shows half of it).
   double min_far_support = 0.5;
+  // Way 2: the sum of its angles (the L2 six, with the sides as found, plus the angle between
+  // them) at most this (rad). Each angle alone may reach max_angle; the true one-cap cylinders
+  // of playground-seq sum to 0.21 (median) and 0.63 (95th percentile), the false ones -- mostly
+  // a far rim placed on the wrong edge -- to 0.7-2.0 (docs/RESULTS.md, "Cylinders and cones").
+  double max_one_cap_geometry = 0.8;
   // Way 2: the silhouette -- the sides, the far rim's outer half and the near cap's half
   // facing away from the body -- has one contrast sign (see Polarity, ConeOptions) at this
   // share of its edge samples or more. Off (0) by default: at 0.8 it removed a third of the

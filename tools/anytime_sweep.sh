@@ -16,7 +16,8 @@
 #   OUT/<name>/b<B>/<stem>.json  detector results at budget B (old *.json there are removed)
 #   OUT/<name>/curve.json        evaluate.py --json over all budgets
 #   OUT/<name>/curve.png         the anytime curve
-#   OUT/<name>/summary.md        per budget: recall, precision, AP, budget overshoot (median, max)
+#   OUT/<name>/summary.md        per budget: recall and precision of each class, budget overshoot
+#                                (median, max)
 # and, with two or more datasets, OUT/curve.png with all of them in one plot.
 # Exit status: 0 success, 2 bad usage or missing tool / dataset, 1 when a step fails.
 set -euo pipefail
@@ -128,7 +129,7 @@ for i in "${!datasets[@]}"; do
     --title "Anytime curve: $name, $cls" || status=$?
   [ $status -eq 0 ] || die 1 "gestalt_plot_curve exited with status $status on $out/$name/curve.json"
   status=0
-  python3 "$repo/tools/sweep_summary.py" "$out/$name/curve.json" "${run_dirs[@]}" --class "$cls" \
+  python3 "$repo/tools/sweep_summary.py" "$out/$name/curve.json" "${run_dirs[@]}" --class all \
     >"$out/$name/summary.md" || status=$?
   [ $status -eq 0 ] || die 1 "sweep_summary.py exited with status $status on $out/$name/curve.json"
   cat "$out/$name/summary.md"

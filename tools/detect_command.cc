@@ -149,6 +149,8 @@ constexpr Setting kSettings[] = {
     {"cylinders.max_angle", [](StreamOptions& o, double v) { o.gestalts.cylinders.max_angle = v; }},
     {"cylinders.min_side_balance",
      [](StreamOptions& o, double v) { o.gestalts.cylinders.min_side_balance = v; }},
+    {"cylinders.max_one_cap_geometry",
+     [](StreamOptions& o, double v) { o.gestalts.cylinders.max_one_cap_geometry = v; }},
     {"cylinders.min_far_support",
      [](StreamOptions& o, double v) { o.gestalts.cylinders.min_far_support = v; }},
     {"cylinders.max_interior_edges",
