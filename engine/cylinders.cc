@@ -249,7 +249,10 @@ void CylinderFormer::TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId
   const std::array<Vec2, 2> pb = {EllipseVertex(cb, vb), EllipseVertex(cb, 1 - vb)};
   const double geometry = Geometry(pa, pb, EllipseAxis(ca), EllipseAxis(cb), ca.a, cb.a);
   if (geometry < 0) return;
-  const double interior = Interior(edges_, width_, height_, ca, cb, options_.interior_shrink);
+  // Measured only when asked for: the hull can hold 10^5 pixels.
+  const double interior = options_.max_interior_edges < 1
+                              ? Interior(edges_, width_, height_, ca, cb, options_.interior_shrink)
+                              : -1.0;
   if (interior > options_.max_interior_edges) return;
   const double sides = Distance(pa[0], pb[0]) + Distance(pa[1], pb[1]);
   const double evidence = g.ellipse_score(ea) + g.ellipse_score(eb) + sides;
@@ -348,7 +351,9 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
   }
   if (support < options_.min_far_support) return;
   if (Known(e, CylinderId::kInvalid, ej.line(a), ej.line(b), Vec2{far.cx, far.cy})) return;
-  const double interior = Interior(edges_, width_, height_, cap, far, options_.interior_shrink);
+  const double interior = options_.max_interior_edges < 1 ? Interior(edges_, width_, height_, cap,
+                                                                     far, options_.interior_shrink)
+                                                          : -1.0;
   if (interior > options_.max_interior_edges) return;
   // One contrast sign along the silhouette (measured only when asked for).
   Polarity polarity;

@@ -67,6 +67,8 @@ struct CylinderOptions {
   bool one_cap = true;  // way 2 on (off: the reference's two-cap cylinders only)
   // Both ways: at most this fraction of the pixels inside the outline (shrunk to
   // interior_shrink of its size about its centroid) are edgels (see InteriorEdgeFraction).
+  // Off (1) by default: true cylinders of playground-seq reach 0.15 (shading edges), and the
+  // false ones are as clean; below 1 it is measured and stored (else interior() is -1).
   double max_interior_edges = 1.0;
   double interior_shrink = 0.6;
 };
@@ -92,7 +94,8 @@ class CylinderStore {
   float geometry(CylinderId c) const { return geometry_[c.value]; }
   float far_support(CylinderId c) const { return far_support_[c.value]; }  // kOneCap only
   float sig(CylinderId c) const { return sig_[c.value]; }
-  float interior(CylinderId c) const { return interior_[c.value]; }  // InteriorEdgeFraction
+  // InteriorEdgeFraction of the outline; -1 when not measured (max_interior_edges 1).
+  float interior(CylinderId c) const { return interior_[c.value]; }
   // Polarity::consistency of way 2's silhouette; -1 when not measured (min_polarity 0).
   float polarity(CylinderId c) const { return polarity_[c.value]; }
   void set_polarity(CylinderId c, float v) { polarity_[c.value] = v; }

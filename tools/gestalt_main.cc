@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
                   "stream: DIR/<stem>.jsonl), FILE.jsonl (JSON Lines, one object per frame), "
                   "or - (JSON Lines on stdout)");
   cmd->add_option("--overlay", detect.overlay,
-                  "Overlays of four panels (junctions, closures, rectangles and flaps, cubes): "
+                  "Overlays of four panels (junctions and arcs, closures, rectangles and flaps, "
+                  "cubes, cylinders, cones and ellipses): "
                   "DIR of PNGs, or a video file (.avi, .mp4, ...) of all frames");
   cmd->add_option("--max-in-flight", detect.frames_in_flight,
                   "Frames processed at once (the frame pool); 0 = one per thread")

@@ -524,5 +524,83 @@ TEST(GestaltCli, ShapeEvaluatorAcceptsOutputAndFindsTheDrawnCube) {
   EXPECT_EQ(cube["precision"], 1.0) << eval.out;
 }
 
+// A drawn standing cylinder and a cone: both in `shapes`, both found by the evaluator (issue 6:
+// the JSON passes the evaluator).
+TEST(GestaltCli, ShapeEvaluatorFindsTheDrawnCylinderAndCone) {
+  const std::optional<fs::path> evaluator = testing::SharedPath("eval/evaluate.py");
+  if (!evaluator) GTEST_SKIP() << "GESTALT_SHARED_DIR/eval/evaluate.py not present";
+  ScopedTempDir dir;
+  if (RunProgram("sh", {"-c", "command -v python3"}, dir).exit_code != 0) {
+    GTEST_SKIP() << "python3 not found";
+  }
+  const auto ellipse = [](double cx, double cy, double a, double b) {
+    std::vector<cv::Point2d> p;
+    for (int k = 0; k < 64; ++k) {
+      const double t = 2 * 3.14159265358979323846 * k / 64;
+      p.push_back({cx + a * std::cos(t), cy + b * std::sin(t)});
+    }
+    return p;
+  };
+  const auto hull = [](const std::vector<cv::Point2d>& p) {
+    std::vector<cv::Point2f> f(p.begin(), p.end()), h;
+    cv::convexHull(f, h);
+    return std::vector<cv::Point2d>(h.begin(), h.end());
+  };
+  cv::Mat image = testing::FlatImage({640, 480}, 200);
+  std::vector<cv::Point2d> cylinder = ellipse(200, 150, 40, 18);
+  for (const auto& p : ellipse(200, 290, 40, 18)) cylinder.push_back(p);
+  cylinder = hull(cylinder);
+  testing::FillPolygon(image, cylinder, 90);
+  testing::FillPolygon(image, ellipse(200, 150, 40, 18), 150);
+  std::vector<cv::Point2d> cone = ellipse(450, 300, 36, 9);
+  cone.push_back({450, 120});
+  cone = hull(cone);
+  // Grey 130: a cone of far higher contrast (70 on 200) lifts the adaptive edge threshold of
+  // the whole image (reference 2.1: the mean suppressed magnitude) above the cap's lower rim
+  // (150 on 90), and the cap is then no ellipse (docs/RESULTS.md, "Cylinders and cones").
+  testing::FillPolygon(image, cone, 130);
+  fs::create_directory(dir.File("gt"));
+  fs::create_directory(dir.File("img"));
+  WriteImage(dir.File("img") / "curved.png", image);
+  const auto outline = [](const std::vector<cv::Point2d>& p) {
+    nlohmann::json o = nlohmann::json::array();
+    for (const auto& q : p) o.push_back({q.x, q.y});
+    return o;
+  };
+  const nlohmann::json gt = {
+      {"image", "curved.png"},
+      {"width", 640},
+      {"height", 480},
+      {"objects",
+       {{{"id", 0},
+         {"type", "cylinder"},
+         {"visible_fraction", 1.0},
+         {"outline", outline(cylinder)}},
+        {{"id", 1}, {"type", "cone"}, {"visible_fraction", 1.0}, {"outline", outline(cone)}}}}};
+  WriteBytes(dir.File("gt") / "curved.json", gt.dump());
+  const fs::path out = dir.File("out");
+  const Result detect = RunGestalt(
+      {"detect", "-q", "--budget-cycles", "40000", "--out", out.string(), dir.File("img").string()},
+      dir);
+  ASSERT_EQ(detect.exit_code, 0) << detect.err;
+  const nlohmann::json doc = ReadJson(out / "curved.json");
+  for (const char* key : {"e_junctions", "ext_ellipses", "apexes", "cylinders", "cones"}) {
+    EXPECT_TRUE(doc["gestalts"][key].is_array()) << key;
+  }
+  const Result eval =
+      RunProgram("python3",
+                 {evaluator->string(), "--gt", dir.File("gt").string(), out.string(), "--json",
+                  dir.File("eval.json").string(), "--require-all"},
+                 dir);
+  ASSERT_EQ(eval.exit_code, 0) << eval.out << eval.err;
+  const nlohmann::json figures = ReadJson(dir.File("eval.json"));
+  ASSERT_TRUE(figures["runs"].is_array() && !figures["runs"].empty()) << figures.dump();
+  for (const char* cls : {"cylinder", "cone"}) {
+    const nlohmann::json& m = figures["runs"][0]["per_class"][cls];
+    EXPECT_EQ(m["recall"], 1.0) << cls << "\n" << eval.out;
+    EXPECT_EQ(m["precision"], 1.0) << cls << "\n" << eval.out;
+  }
+}
+
 }  // namespace
 }  // namespace gestalt
