@@ -118,10 +118,10 @@ void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edge
   tried_.Clear();
 }
 
-void CylinderFormer::Reserve(uint32_t cylinders) {
+void CylinderFormer::Reserve(uint32_t cylinders, uint32_t keys) {
   store_.Reserve(cylinders);
   order_.reserve(cylinders);
-  tried_.Reserve(16 * static_cast<std::size_t>(cylinders));
+  tried_.Reserve(keys);
 }
 
 double CylinderFormer::Geometry(const std::array<Vec2, 2>& va, const std::array<Vec2, 2>& vb,

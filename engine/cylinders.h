@@ -120,7 +120,9 @@ class CylinderFormer {
   // `gradient` (may be empty: no polarity test) must outlive the frame's use.
   void Prepare(const CylinderOptions& options, const uint8_t* edges, int width, int height,
                const EdgeMapView& gradient);
-  void Reserve(uint32_t cylinders);
+  // Room for `cylinders` hypotheses and `keys` tried pairs (way 2) per frame.
+  void Reserve(uint32_t cylinders, uint32_t keys);
+  uint32_t keys() const { return static_cast<uint32_t>(tried_.Size()); }
   // A new E-junction: the cylinders it completes go to the store and their ids to `out`
   // (cleared first).
   void OnEJunction(const LineGrouper& g, EJunctionId j, std::vector<CylinderId>& out);

@@ -42,7 +42,7 @@ void GestaltTree::Reserve(const GestaltCapacity& c) {
   new_rectangles_.reserve(c.rectangles);
   new_flaps_.reserve(c.flaps);
   new_cubes_.reserve(c.cubes);
-  cylinders_.Reserve(c.cylinders);
+  cylinders_.Reserve(c.cylinders, c.cylinder_keys);
   cones_.Reserve(c.cones);
   new_cylinders_.reserve(c.cylinders);
   new_cones_.reserve(c.cones);
@@ -65,6 +65,7 @@ GestaltCapacity GestaltTree::Used() const {
   c.cube_keys = cubes_.keys();
   c.cube_candidates = cubes_.candidates();
   c.cylinders = cylinders().Size();
+  c.cylinder_keys = cylinders_.keys();
   c.cones = cones().Size();
   return c;
 }

@@ -117,6 +117,7 @@ struct GestaltCapacity {
   uint32_t cube_keys = 320;         // 151: three-flap cubes tested for duplicates
   uint32_t cube_candidates = 1200;  // 570: flap corners waiting for a closing L-junction
   uint32_t cylinders = 128;
+  uint32_t cylinder_keys = 4096;  // pairs of E-junctions and chain ends tried (way 2)
   uint32_t cones = 256;
 };
 

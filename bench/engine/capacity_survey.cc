@@ -60,6 +60,7 @@ const Field kFields[] = {
     {"cube_keys", &GestaltCapacity::cube_keys},
     {"cube_candidates", &GestaltCapacity::cube_candidates},
     {"cylinders", &GestaltCapacity::cylinders},
+    {"cylinder_keys", &GestaltCapacity::cylinder_keys},
     {"cones", &GestaltCapacity::cones},
 };
 constexpr std::size_t kFieldCount = sizeof(kFields) / sizeof(kFields[0]);
