@@ -16,13 +16,13 @@
 // vertices, each side within max_fold (folded) of the base axis' normal, and the two unfolded
 // angles within max_asymmetry of each other. Quirk 5 fixed: sig rewards symmetry,
 //   sig = evidence x (1 - |theta0 - theta1| / max_asymmetry),
-// with evidence in pixels (the base's supported perimeter plus the two side lengths). Way 1's
-// base is the ellipse; reference "a < 10 px" is min_ellipse_a. Masking: cone i is masked by
-// the strongest unmasked stronger cone whose bounding box overlaps i's by mask_overlap (IoU)
-// or more. The reference masks by distance (another base centre within i's height), which
-// lets any stronger tip on a neighbouring object mask a true cone: at 100000 cycles on
-// playground-seq it masked 23 of the 126 true cones found (docs/RESULTS.md, "Cylinders and
-// cones").
+// with evidence in pixels: the base's supported length (way 2) or the ellipse's score (way 1;
+// the reference's sig(ellipse)) -- long sides are no evidence of a cone, the longest tips are
+// bands. Reference "a < 10 px" is min_ellipse_a. Masking: cone i is masked by the strongest
+// unmasked stronger cone whose bounding box overlaps i's by mask_overlap (IoU) or more. The
+// reference masks by distance (another base centre within i's height), which lets any stronger
+// tip on a neighbouring object mask a true cone: during development, at 100000 cycles on
+// playground-seq, it masked 23 of the 126 true cones found.
 #pragma once
 
 #include <array>
@@ -47,9 +47,10 @@ struct ConeOptions {
   // silhouette; perspective on the rendered scenes keeps it above 0.85).
   double min_side_balance = 0.6;
   // Way 2: the base half-ellipse (see above) must be covered along this fraction of it.
-  // The front half of a cone's base rim is never hidden by the cone itself: with 0.6, false
-  // cones on playground-seq had a median support of 0.74 against 1.0 for true ones (0.9 at
-  // the 10th percentile); docs/RESULTS.md, "Cylinders and cones", has the ablation.
+  // The front half of a cone's base rim is never hidden by the cone itself: during
+  // development, with 0.6, false cones on playground-seq had a median support of 0.74 against
+  // 1.0 for true ones (0.9 at the 10th percentile); docs/RESULTS.md, "Cylinders and cones",
+  // has the ablation of the final code (0.6: precision 0.969, 0.85: 0.984, 0.9: recall -0.07).
   double min_base_support = 0.85;
   // Way 2: base depths tried, up to this fraction of the base's half-width (a camera at most
   // 30 degrees above the base plane: b / a = sin 30).
@@ -66,8 +67,9 @@ struct ConeOptions {
   // (their boxes touch) far less.
   double mask_overlap = 0.3;
   // Way 2: the sides and the base have one contrast sign (see Polarity) at this share of their
-  // edge samples or more. The true cones of playground-seq score 0.97 or more; at 0.8 it
-  // removed 60 % of the false cones (docs/RESULTS.md, "Cylinders and cones").
+  // edge samples or more. The true cones of playground-seq score 0.97 or more; during
+  // development it removed 60 % of the false cones at 0.8. With the later tip tests it still
+  // lifts precision from 0.953 to 0.984 (docs/RESULTS.md, "Cylinders and cones").
   double min_polarity = 0.9;
   // Way 2: the angle at the tip between the far ends of the side chains is at least this
   // (rad): the grouper's apex junctions test only the lines at the tip, and a chain can bend
