@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <utility>
 
 namespace gestalt {
@@ -267,32 +266,12 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
 }
 
 void ConeFormer::Mask() {
-  const uint32_t n = store_.Size();
-  order_.resize(n);
-  std::iota(order_.begin(), order_.end(), 0u);
-  std::sort(order_.begin(), order_.end(), [&](uint32_t x, uint32_t y) {
-    const float sx = store_.sig(ConeId(x)), sy = store_.sig(ConeId(y));
-    return sx != sy ? sx > sy : x < y;
-  });
-  const auto box = [&](ConeId c) {
+  MaskByOverlap<ConeId>(store_, order_, options_.mask_overlap, [&](ConeId c) {
     Box b;
     b.Add(store_.apex(c));
     b.Add(store_.base(c));
     return b;
-  };
-  for (uint32_t r = 0; r < n; ++r) {
-    const ConeId c(order_[r]);
-    store_.set_masked_by(c, ConeId());
-    const Box bc = box(c);
-    for (uint32_t q = 0; q < r; ++q) {
-      const ConeId s(order_[q]);
-      if (store_.masked(s)) continue;
-      if (BoxIoU(bc, box(s)) >= options_.mask_overlap) {
-        store_.set_masked_by(c, s);
-        break;
-      }
-    }
-  }
+  });
 }
 
 }  // namespace gestalt

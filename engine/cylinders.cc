@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
 namespace gestalt {
 namespace {
@@ -394,32 +393,12 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
 }
 
 void CylinderFormer::Mask() {
-  const uint32_t n = store_.Size();
-  order_.resize(n);
-  std::iota(order_.begin(), order_.end(), 0u);
-  std::sort(order_.begin(), order_.end(), [&](uint32_t x, uint32_t y) {
-    const float sx = store_.sig(CylinderId(x)), sy = store_.sig(CylinderId(y));
-    return sx != sy ? sx > sy : x < y;
-  });
-  const auto box = [&](CylinderId c) {
+  MaskByOverlap<CylinderId>(store_, order_, options_.mask_overlap, [&](CylinderId c) {
     Box b;
     b.Add(store_.cap(c, 0));
     b.Add(store_.cap(c, 1));
     return b;
-  };
-  for (uint32_t r = 0; r < n; ++r) {
-    const CylinderId c(order_[r]);
-    store_.set_masked_by(c, CylinderId());
-    const Box bc = box(c);
-    for (uint32_t q = 0; q < r; ++q) {
-      const CylinderId s(order_[q]);
-      if (store_.masked(s)) continue;
-      if (BoxIoU(bc, box(s)) >= options_.mask_overlap) {
-        store_.set_masked_by(c, s);
-        break;
-      }
-    }
-  }
+  });
 }
 
 }  // namespace gestalt

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "engine/geometry.h"
 #include "engine/line_grouping.h"
@@ -197,6 +198,34 @@ inline double BoxIoU(const Box& a, const Box& b) {
   if (w <= 0 || h <= 0) return 0;
   const double inter = w * h;
   return inter / (a.Area() + b.Area() - inter);
+}
+
+// Masking by overlap, exact and redone over the whole store (cylinders and cones): in order
+// of significance (ties: the older first), each hypothesis is masked by the first unmasked
+// stronger one whose box overlaps its own by `overlap` (IoU) or more. `order` is scratch.
+// Store: Size(), sig(Id), masked(Id), set_masked_by(Id, Id); box(Id) -> Box.
+template <typename Id, typename Store, typename BoxOf>
+void MaskByOverlap(Store& store, std::vector<uint32_t>& order, double overlap, BoxOf&& box) {
+  const uint32_t n = store.Size();
+  order.resize(n);
+  for (uint32_t i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
+    const float sx = store.sig(Id(x)), sy = store.sig(Id(y));
+    return sx != sy ? sx > sy : x < y;
+  });
+  for (uint32_t r = 0; r < n; ++r) {
+    const Id c(order[r]);
+    store.set_masked_by(c, Id());
+    const Box bc = box(c);
+    for (uint32_t q = 0; q < r; ++q) {
+      const Id s(order[q]);
+      if (store.masked(s)) continue;
+      if (BoxIoU(bc, box(s)) >= overlap) {
+        store.set_masked_by(c, s);
+        break;
+      }
+    }
+  }
 }
 
 // Fraction of the pixels inside `poly` (convex, any orientation) shrunk by `shrink` toward its

@@ -169,6 +169,13 @@ static const char* CubeKindName(CubeKind k) {
   return "?";
 }
 
+namespace {
+// Ids of the unmasked hypotheses of a store, strongest first (ties: the older first), at most
+// `max` of them.
+template <typename Store, typename Id>
+std::vector<uint32_t> UnmaskedBySig(const Store& store, std::size_t max);
+}  // namespace
+
 nlohmann::json ShapesJson(const GestaltTree& tree) {
   nlohmann::json out = nlohmann::json::array();
   const CubeStore& cubes = tree.cubes();
@@ -205,14 +212,7 @@ nlohmann::json ShapesJson(const GestaltTree& tree) {
     return e;
   };
   const CylinderStore& cyl = tree.cylinders();
-  std::vector<uint32_t> cyl_order;
-  for (uint32_t i = 0; i < cyl.Size(); ++i) {
-    if (!cyl.masked(CylinderId(i))) cyl_order.push_back(i);
-  }
-  std::stable_sort(cyl_order.begin(), cyl_order.end(), [&](uint32_t a, uint32_t b) {
-    return cyl.sig(CylinderId(a)) > cyl.sig(CylinderId(b));
-  });
-  for (uint32_t i : cyl_order) {
+  for (uint32_t i : UnmaskedBySig<CylinderStore, CylinderId>(cyl, cyl.Size())) {
     const CylinderId id(i);
     out.push_back(
         {{"type", "cylinder"},
@@ -225,14 +225,7 @@ nlohmann::json ShapesJson(const GestaltTree& tree) {
            {"sides", {piece(cyl.side(id, 0)), piece(cyl.side(id, 1))}}}}});
   }
   const ConeStore& cones = tree.cones();
-  std::vector<uint32_t> cone_order;
-  for (uint32_t i = 0; i < cones.Size(); ++i) {
-    if (!cones.masked(ConeId(i))) cone_order.push_back(i);
-  }
-  std::stable_sort(cone_order.begin(), cone_order.end(), [&](uint32_t a, uint32_t b) {
-    return cones.sig(ConeId(a)) > cones.sig(ConeId(b));
-  });
-  for (uint32_t i : cone_order) {
+  for (uint32_t i : UnmaskedBySig<ConeStore, ConeId>(cones, cones.Size())) {
     const ConeId id(i);
     out.push_back(
         {{"type", "cone"},
