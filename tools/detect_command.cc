@@ -162,6 +162,8 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.cylinders.one_cap = v != 0; }},
     {"cones.min_side_balance",
      [](StreamOptions& o, double v) { o.gestalts.cones.min_side_balance = v; }},
+    {"cones.max_apex_angle",
+     [](StreamOptions& o, double v) { o.gestalts.cones.max_apex_angle = v; }},
     {"cones.min_base_support",
      [](StreamOptions& o, double v) { o.gestalts.cones.min_base_support = v; }},
     {"cones.min_base_depth_px",

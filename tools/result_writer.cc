@@ -550,7 +550,7 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
       cv::line(shapes, Fixed(v[1]), Fixed(v[2]), colour, 1, cv::LINE_AA, kShift);
     }
   }
-  std::string shape_label = "cubes (" + std::to_string(shown) + "; yellow: 3 faces, blue: 2 faces)";
+  std::string shape_label = "cubes " + std::to_string(shown) + " (yellow: 3 faces, blue: 2)";
   int curved = 0;
   const CylinderStore& cyl = tree.cylinders();
   for (uint32_t i = 0; i < cyl.Size(); ++i) {
@@ -568,7 +568,7 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
     DrawPolygon(shapes, cones.Outline(id), cv::Scalar(0, 140, 255), 2);
     DrawEllipse(shapes, cones.base(id), cv::Scalar(0, 140, 255), 1);
   }
-  shape_label += ", cylinders (green) and cones (orange): " + std::to_string(curved);
+  shape_label += ", cylinders+cones " + std::to_string(curved) + " (green, orange)";
   if (low_level != nullptr) {
     const EllipseStore& es = low_level->ellipses();
     int ellipses = 0;
@@ -577,7 +577,7 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
       DrawEllipse(shapes, es.ellipse(EllipseId(i)), cv::Scalar(255, 0, 255), 2);
       ++ellipses;
     }
-    shape_label += ", ellipses (" + std::to_string(ellipses) + ", magenta)";
+    shape_label += ", ellipses " + std::to_string(ellipses) + " (magenta)";
   }
   Label(shapes, shape_label);
   cv::Mat top, bottom;
