@@ -550,7 +550,7 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
       cv::line(shapes, Fixed(v[1]), Fixed(v[2]), colour, 1, cv::LINE_AA, kShift);
     }
   }
-  std::string shape_label = "cubes " + std::to_string(shown) + " (yellow: 3 faces, blue: 2)";
+  std::string shape_label = "cubes " + std::to_string(shown) + " (3 faces yellow, 2 blue)";
   int curved = 0;
   const CylinderStore& cyl = tree.cylinders();
   for (uint32_t i = 0; i < cyl.Size(); ++i) {
@@ -568,7 +568,7 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
     DrawPolygon(shapes, cones.Outline(id), cv::Scalar(0, 140, 255), 2);
     DrawEllipse(shapes, cones.base(id), cv::Scalar(0, 140, 255), 1);
   }
-  shape_label += ", cylinders+cones " + std::to_string(curved) + " (green, orange)";
+  shape_label += ", cyl./cones " + std::to_string(curved);
   if (low_level != nullptr) {
     const EllipseStore& es = low_level->ellipses();
     int ellipses = 0;
@@ -577,7 +577,7 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
       DrawEllipse(shapes, es.ellipse(EllipseId(i)), cv::Scalar(255, 0, 255), 2);
       ++ellipses;
     }
-    shape_label += ", ellipses " + std::to_string(ellipses) + " (magenta)";
+    shape_label += ", ellipses " + std::to_string(ellipses);
   }
   Label(shapes, shape_label);
   cv::Mat top, bottom;
