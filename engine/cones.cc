@@ -152,12 +152,10 @@ void ConeFormer::OnEJunction(const LineGrouper& g, EJunctionId j, std::vector<Co
       continue;
     }
     bool meet = true;
-    double sides = 0;
     for (int s = 0; s < 2; ++s) {
       const double side = Distance(v[s], f[s].point);
       const double tol = std::max(options_.min_apex_gap_px, options_.max_apex_gap * side);
       if (Distance(apex, f[s].point) > tol) meet = false;
-      sides += Distance(v[s], apex);
     }
     if (!meet) continue;
     const double asym = Asymmetry(v[0], v[1], apex);
@@ -176,15 +174,15 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   out.clear();
   const uint32_t o0 = g.original(LineId(line0)).value, o1 = g.original(LineId(line1)).value;
   if (o0 == o1) return;
-  const ChainEnd f0 = ChainFar(g, o0, end0), f1 = ChainFar(g, o1, end1);
-  const double l0 = Distance(tip, f0.point), l1 = Distance(tip, f1.point);
   // Both lines at the tip reach it (an L-junction's corner may lie far beyond its lines' ends: two
-  // sides of a flat ellipse "meet" outside it).
+  // sides of a flat ellipse "meet" outside it). Tested first: every L-junction comes here.
   for (const auto& [piece, end] : {std::pair{line0, end0}, std::pair{line1, end1}}) {
     const double length = g.lines().length(LineId(piece));
     const double tol = std::max(options_.min_apex_gap_px, options_.max_apex_gap * length);
     if (Distance(tip, LineEndPoint(g.lines(), piece, end)) > tol) return;
   }
+  const ChainEnd f0 = ChainFar(g, o0, end0), f1 = ChainFar(g, o1, end1);
+  const double l0 = Distance(tip, f0.point), l1 = Distance(tip, f1.point);
   if (std::min(l0, l1) < options_.min_side_balance * std::max(l0, l1)) return;
   const Vec2 chord = f1.point - f0.point;
   const double w = Norm(chord);
@@ -250,7 +248,7 @@ void ConeFormer::OnTip(const LineGrouper& g, Vec2 tip, uint32_t line0, int end0,
   base.cx = mid.x;
   base.cy = mid.y;
   base.a = a;
-  base.b = std::max(kDepthStep, best_depth);
+  base.b = depth;
   base.angle = std::atan2(u.y, u.x);
   if (base.angle < 0) base.angle += kPi;
   if (base.angle >= kPi) base.angle -= kPi;

@@ -266,10 +266,10 @@ void CylinderFormer::TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId
 void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId b,
                                std::vector<CylinderId>& out) {
   const EJunctionStore& ej = g.e_junctions();
+  const ChainEnd fa = ChainFar(g, ej.line(a), ej.end(a)), fb = ChainFar(g, ej.line(b), ej.end(b));
   {
     // Each pair of E-junctions is tried once per pair of side-chain ends (a new collinearity
     // that lengthens a chain makes a new try).
-    const ChainEnd fa = ChainFar(g, ej.line(a), ej.end(a)), fb = ChainFar(g, ej.line(b), ej.end(b));
     const uint32_t lo = std::min(a.value, b.value), hi = std::max(a.value, b.value);
     const uint32_t plo = a.value < b.value ? fa.piece : fb.piece;
     const uint32_t phi = a.value < b.value ? fb.piece : fa.piece;
@@ -282,12 +282,12 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
   const Ellipse& cap = g.ellipse(e);
   // Side k runs from vertex k to the far end of its chain.
   EJunctionId at[2] = {a, b};
-  if (ej.vertex(a) != 0) std::swap(at[0], at[1]);
-  std::array<Vec2, 2> v, f;
-  for (int k = 0; k < 2; ++k) {
-    v[k] = EllipseVertex(cap, k);
-    f[k] = ChainFar(g, ej.line(at[k]), ej.end(at[k])).point;
+  std::array<Vec2, 2> f = {fa.point, fb.point};
+  if (ej.vertex(a) != 0) {
+    std::swap(at[0], at[1]);
+    std::swap(f[0], f[1]);
   }
+  const std::array<Vec2, 2> v = {EllipseVertex(cap, 0), EllipseVertex(cap, 1)};
   const Vec2 s0 = f[0] - v[0], s1 = f[1] - v[1];
   const double l0 = Norm(s0), l1 = Norm(s1);
   if (std::min(l0, l1) < options_.min_side_balance * std::max(l0, l1)) return;

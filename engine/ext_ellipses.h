@@ -5,8 +5,8 @@
 // cylinder or cone former needs them (ChainFar), so a T-split or a new collinearity is seen
 // at once without the reference's recomputation.
 //
-// Also here: the edge-evidence helpers the curved-shape formers share (points on an ellipse,
-// edge support along a curve).
+// Also here: the helpers the curved-shape formers share (points on an ellipse, edgels near a
+// point, contrast polarity, overlap masking, edgels inside an outline).
 #pragma once
 
 #include <algorithm>
@@ -102,35 +102,6 @@ inline bool EdgeNear(const uint8_t* edges, int width, int height, Vec2 p) {
     }
   }
   return false;
-}
-
-// Is there an edgel within r pixels (Chebyshev) of p?
-inline bool EdgeWithin(const uint8_t* edges, int width, int height, Vec2 p, int r) {
-  const long x = RoundToPixel(p.x), y = RoundToPixel(p.y);
-  for (long yy = std::max(0L, y - r); yy <= std::min<long>(height - 1, y + r); ++yy) {
-    for (long xx = std::max(0L, x - r); xx <= std::min<long>(width - 1, x + r); ++xx) {
-      if (edges[yy * width + xx] != 0) return true;
-    }
-  }
-  return false;
-}
-
-// Fraction of the points of `e` on the side of direction `side` from its centre (the half of
-// the ellipse that faces `side`), sampled about every pixel, with an edgel within 1 px.
-// Points outside the image count as unsupported.
-inline double HalfEllipseSupport(const uint8_t* edges, int width, int height, const Ellipse& e,
-                                 Vec2 side) {
-  const double perimeter = kCurveTwoPi * std::sqrt((e.a * e.a + e.b * e.b) / 2);
-  const int n = std::max(16, static_cast<int>(perimeter));
-  int total = 0, hit = 0;
-  const Vec2 c{e.cx, e.cy};
-  for (int k = 0; k < n; ++k) {
-    const Vec2 p = EllipsePoint(e, kCurveTwoPi * k / n);
-    if (Dot(p - c, side) <= 0) continue;
-    ++total;
-    if (EdgeNear(edges, width, height, p)) ++hit;
-  }
-  return total > 0 ? static_cast<double>(hit) / total : 0.0;
 }
 
 // Contrast polarity along a silhouette: a solid object on one background is darker (or

@@ -431,9 +431,7 @@ void LineGrouper::EllipseCycle() {
   for (const auto& o : order) {
     const SearchLineId id(ellipse_base_ + 4 * e + static_cast<uint32_t>(2 * o[1] + o[0]));
     if (search_.CanGrow(id)) {
-      ellipse_stream_ = false;  // Grow() draws nothing; keep the flag honest for callbacks
-      Grow(id);
-      ellipse_stream_ = true;
+      Grow(id);  // draws no random numbers
       return;
     }
   }

@@ -482,9 +482,7 @@ void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts) {
   for (uint32_t i = 0; i < es.Size(); ++i) {
     const EllipseId id(i);
     if (es.masked_by(id).valid()) continue;
-    const Ellipse& e = es.ellipse(id);
-    ellipses.push_back(
-        {Round2(e.cx), Round2(e.cy), Round2(e.a), Round2(e.b), Round2(e.angle * kDegrees)});
+    ellipses.push_back(EllipseJson(es.ellipse(id)));
   }
   gestalts["arcs"] = std::move(arcs);
   gestalts["ellipses"] = std::move(ellipses);

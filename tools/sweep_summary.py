@@ -2,9 +2,9 @@
 """Prints the anytime sweep of one dataset as a Markdown table (called by anytime_sweep.sh).
 
 For each budget: recall and precision of every class (or one class's recall, precision and AP)
-from evaluate.py's --json output, and how
-well the budget was kept -- the overshoot of elapsed_ms over budget_ms (median and max over the
-images) read from the result files themselves.
+from evaluate.py's --json output, and how well the budget was kept -- the overshoot of
+elapsed_ms over budget_ms (median and max over the images) read from the result files
+themselves.
 
 Usage: sweep_summary.py CURVE_JSON RUN_DIR... [--class all|cube|cylinder|cone|overall]
 """
