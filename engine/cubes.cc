@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <span>
 
 namespace gestalt {
@@ -32,6 +33,7 @@ int Evidence(CubeKind k) {
     case CubeKind::kClosedFlap:
       return 1;
     case CubeKind::kTwoFaces:
+    case CubeKind::kSilhouette:
       return 0;
   }
   return 0;
@@ -122,8 +124,10 @@ void CubeFormer::Prepare(const CubeOptions& options, const uint8_t* edges, int w
   seen_.Clear();
 }
 
-void CubeFormer::Reserve(uint32_t cubes, uint32_t keys, uint32_t candidates, uint32_t flaps) {
+void CubeFormer::Reserve(uint32_t cubes, uint32_t keys, uint32_t candidates, uint32_t flaps,
+                         uint32_t closure_lines) {
   store_.Reserve(cubes);
+  outline_.reserve(closure_lines);
   seen_.Reserve(keys);
   candidates_.reserve(candidates);
   flap_of_pair_.Reserve(flaps);  // at most one key per flap
@@ -283,6 +287,79 @@ bool CubeFormer::TryClose(const LineGrouper& g, const FlapStore& flaps, Candidat
   created.push_back(store_.Append(CubeKind::kClosedFlap, geo, {c.flap, kNone, kNone}, l,
                                   parallelity, ratio, sig, valid));
   return true;
+}
+
+void CubeFormer::OnClosure(const ClosureStore& closures, ClosureId c,
+                           std::vector<CubeId>& created) {
+  created.clear();
+  if (!options_.silhouettes || closures.size(c) < 6) return;
+  std::vector<Vec2>& p = outline_;
+  p.clear();
+  for (uint32_t k = 0; k < closures.size(c); ++k) {
+    const ClosureStep& st = closures.step(c, k);
+    p.push_back({st.x, st.y});
+  }
+  // Drop the flattest vertex while the outline turns there by less than the minimum.
+  const auto turn = [&](std::size_t i) {
+    const std::size_t n = p.size();
+    const Vec2 a = p[i] - p[(i + n - 1) % n], b = p[(i + 1) % n] - p[i];
+    return std::abs(std::atan2(Cross(a, b), Dot(a, b)));
+  };
+  while (p.size() > 6) {
+    std::size_t flat = 0;
+    double flat_turn = turn(0);
+    for (std::size_t i = 1; i < p.size(); ++i) {
+      const double t = turn(i);
+      if (t < flat_turn) {
+        flat_turn = t;
+        flat = i;
+      }
+    }
+    if (flat_turn >= options_.silhouette_min_turn) return;
+    p.erase(p.begin() + static_cast<std::ptrdiff_t>(flat));
+  }
+  if (p.size() != 6) return;
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (turn(i) < options_.silhouette_min_turn) return;
+  }
+  std::array<Vec2, 6> h;
+  std::copy(p.begin(), p.end(), h.begin());
+  if (PolygonArea(h) < 0) std::reverse(h.begin(), h.end());
+  double angle_sum = 0;
+  for (int i = 0; i < 3; ++i) {
+    const Vec2 e = h[(i + 1) % 6] - h[i], o = h[(i + 4) % 6] - h[i + 3];
+    const double angle = UndirectedAngle(e, o);
+    if (angle > options_.silhouette_max_angle) return;
+    const double le = Norm(e), lo = Norm(o);
+    if (std::max(le, lo) > options_.silhouette_max_length_ratio * std::min(le, lo)) return;
+    angle_sum += angle;
+  }
+  double support = 0;
+  for (int i = 0; i < 6; ++i) {
+    const double s = EdgeSupport(h[i], h[(i + 1) % 6]);
+    if (s < options_.min_edge_support) return;
+    support += s / 6;
+  }
+  // Alternate corners are V1..V3 (even or odd); C from the three faces' parallelograms.
+  CubeGeometry best;
+  double best_inner = -1;
+  for (int odd = 0; odd < 2; ++odd) {
+    const auto at = [&](int k) { return h[static_cast<std::size_t>((k + odd) % 6)]; };
+    const Vec2 v1 = at(0), f12 = at(1), v2 = at(2), f23 = at(3), v3 = at(4), f31 = at(5);
+    const Vec2 centre = ((v1 + v2 - f12) + (v2 + v3 - f23) + (v3 + v1 - f31)) * (1.0 / 3);
+    const double inner =
+        EdgeSupport(centre, v1) + EdgeSupport(centre, v2) + EdgeSupport(centre, v3);
+    if (inner > best_inner) {
+      best_inner = inner;
+      best.v = {centre, v1, v2, v3, f12, f23, f31, Vec2{}};
+    }
+  }
+  double parallelity, ratio;
+  const bool valid = Measure(options_, best, parallelity, ratio);
+  if (!valid || Duplicate(best, CubeKind::kSilhouette)) return;
+  const double sig = 10.0 * support * 100.0 * std::exp(-angle_sum / (std::numbers::pi / 9));
+  created.push_back(store_.Append(CubeKind::kSilhouette, best, {kNone, kNone, kNone}, kNone,
+                                  parallelity, ratio, sig, valid));
 }
 
 double CubeFormer::EdgeSupport(Vec2 a, Vec2 b) const {

@@ -32,12 +32,27 @@
 //     edgels (within 1 px) over at least min_edge_support of their pixels -- the third face's
 //     edges are in the image from the start, while its corner junction may come late or never
 //     (a short, foreshortened top face often yields no L-junction).
+//  5. Decision (beyond the reference): a closure that is a cuboid's silhouette. Seen with three
+//     faces, a cuboid's outline is a hexagon whose opposite sides are parallel (exactly so in
+//     a parallel projection, nearly so in perspective), whatever the contrast between its
+//     faces. Dark or uniformly coloured boxes show their silhouette long before, or instead
+//     of, the faint inner edges the faces' closures need. On every new closure: its vertices
+//     (junction points) are reduced to the corners where the outline turns by at least
+//     silhouette_min_turn; six corners whose three pairs of opposite sides are parallel
+//     within silhouette_max_angle, of comparable length and each covered by edgels over
+//     min_edge_support of its pixels (a curved outline, e.g. a lying cylinder's ends, leaves
+//     its chords) make a cuboid. The three-face vertex C is where the faces' parallelograms
+//     predict it, C = V1 + V2 - F12 averaged over the faces, for each of the two ways to
+//     assign alternate corners to V1..V3; the way whose inner edges C -> Vi are better covered
+//     by edgels is kept. sig = 10 * mean side support * 100 exp(-(sum of the 3 pair angles) /
+//     20 deg), the scale of a rectangle's (support x parallelity), below a flap of two faces.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <vector>
 
+#include "engine/closures.h"
 #include "engine/flaps.h"
 #include "engine/flat_hash.h"
 #include "engine/geometry.h"
@@ -86,11 +101,21 @@ struct CubeOptions {
   // (mean IoU 0.908 -> 0.932) and gave playground 61 instead of 60 with 7 instead of 8.
   // Before the bend test it cost playground-seq 15 cubes (docs/RESULTS.md).
   bool edge_closing = true;
+  // Way 5 (header): a closure vertex where the outline turns by less than this is no
+  // silhouette corner. 15 deg: the fitted-line noise that collinearities bridge at a few
+  // degrees, with room; a cuboid's six silhouette corners turn by 60 deg on average.
+  double silhouette_min_turn = 0.2617993877991494;  // 15 deg
+  // Opposite silhouette sides parallel within this (perspective converges them a little).
+  double silhouette_max_angle = 0.3490658503988659;  // 20 deg
+  // Opposite sides' lengths within this ratio (parallel projection: equal).
+  double silhouette_max_length_ratio = 2.0;
+  bool silhouettes = true;  // create way-5 hypotheses at all
 };
 
-enum class CubeKind : uint8_t { kThreeFlaps = 0, kClosedFlap = 1, kTwoFaces = 2 };
+enum class CubeKind : uint8_t { kThreeFlaps = 0, kClosedFlap = 1, kTwoFaces = 2, kSilhouette = 3 };
 // How much a kind has seen: three rectangles (2) > a flap closed by a corner (1) > two faces
-// (0). Masking compares evidence first, then sig; a cube duplicates only one with as much.
+// or a silhouette (0). Masking compares evidence first, then sig; a cube duplicates only one
+// with as much.
 int Evidence(CubeKind k);
 
 // Vertex layout (kTwoFaces: v[0] = v[7] = the shared edge's midpoint, v[1], v[2] = its ends,
@@ -149,11 +174,14 @@ class CubeFormer {
               std::vector<CubeId>& created);
   void OnLJunction(const LineGrouper& g, const FlapStore& flaps, uint32_t l,
                    std::vector<CubeId>& created);
+  // Way 5: is the new closure a cuboid's silhouette?
+  void OnClosure(const ClosureStore& closures, ClosureId c, std::vector<CubeId>& created);
   const CubeStore& cubes() const { return store_; }
   // Room for `cubes` cubes, `keys` three-flap cubes tested for duplicates, `candidates`
-  // flap corners waiting for a closing L-junction (way 2) and `flaps` flaps (the rectangle
-  // pair table). Never shrinks.
-  void Reserve(uint32_t cubes, uint32_t keys, uint32_t candidates, uint32_t flaps);
+  // flap corners waiting for a closing L-junction (way 2), `flaps` flaps (the rectangle
+  // pair table) and closures of `closure_lines` lines (way 5). Never shrinks.
+  void Reserve(uint32_t cubes, uint32_t keys, uint32_t candidates, uint32_t flaps,
+               uint32_t closure_lines);
   uint32_t keys() const { return static_cast<uint32_t>(seen_.Size()); }
   uint32_t candidates() const { return static_cast<uint32_t>(candidates_.size()); }
 
@@ -183,6 +211,7 @@ class CubeFormer {
   const uint8_t* edges_ = nullptr;
   int width_ = 0, height_ = 0;
   CubeStore store_;
+  std::vector<Vec2> outline_;  // scratch for OnClosure
   std::vector<Candidate> candidates_;
   FlatHashMap64 flap_of_pair_;  // sorted rectangle ids (min << 32 | max) -> the first flap
   FlatHashMap64 seen_;

@@ -36,7 +36,7 @@ void GestaltTree::Reserve(const GestaltCapacity& c) {
   closures_.Reserve(pieces, c.closures, c.closure_steps, c.closure_heap, c.closure_lines);
   rectangles_.Reserve(c.rectangles, c.rectangle_keys, c.closure_lines);
   flaps_.Reserve(c.flaps);
-  cubes_.Reserve(c.cubes, c.cube_keys, c.cube_candidates, c.flaps);
+  cubes_.Reserve(c.cubes, c.cube_keys, c.cube_candidates, c.flaps, c.closure_lines);
   // What one junction, closure, rectangle or flap creates is at most the whole store.
   new_closures_.reserve(c.closures);
   new_rectangles_.reserve(c.rectangles);
@@ -164,6 +164,8 @@ void GestaltTree::Propagate(const JunctionEvent& e, const GestaltObserver& obser
   closures_.OnJunction(grouper_, e.type, e.id, new_closures_);
   report(GestaltType::kClosure, new_closures_);
   for (const ClosureId c : new_closures_) {
+    cubes_.OnClosure(closures(), c, new_cubes_);
+    report(GestaltType::kCube, new_cubes_);
     rectangles_.OnClosure(grouper_, closures(), c, new_rectangles_);
     report(GestaltType::kRectangle, new_rectangles_);
     for (const RectangleId r : new_rectangles_) {

@@ -165,6 +165,8 @@ static const char* CubeKindName(CubeKind k) {
       return "closed_flap";
     case CubeKind::kTwoFaces:
       return "two_faces";
+    case CubeKind::kSilhouette:
+      return "silhouette";
   }
   return "?";
 }

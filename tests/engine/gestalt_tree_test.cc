@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "engine/low_level.h"
@@ -186,6 +187,42 @@ TEST(GestaltTree, TwoFacesGiveAFlapAndNoThreeFaceCube) {
       EXPECT_EQ(Evidence(t.tree.cubes().kind(id)), 0);  // two faces, or a face and a strip
     }
   }
+}
+
+// Way 5: a box of one colour shows no inner edges, only its hexagonal silhouette.
+TEST(GestaltTree, UniformlyColouredCubeGivesASilhouetteCube) {
+  cv::Mat img = FlatImage({640, 480}, 40);
+  const DrawnCube k = StandardCube({330, 250});
+  DrawCube(img, k, {150, 150, 150});
+  Tree t(img);
+  t.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_EQ(t.tree.rectangles().Size(), 0u);  // no face has edges of its own
+  ASSERT_EQ(MatchingCubes(t.tree, k, /*need_three_faces=*/false), 1);
+  for (uint32_t i = 0; i < t.tree.cubes().Size(); ++i) {
+    const CubeId id(i);
+    if (t.tree.cubes().masked(id)) continue;
+    EXPECT_EQ(t.tree.cubes().kind(id), CubeKind::kSilhouette);
+    // C is one of the two points the parallelograms predict: the drawn vertex or its mirror.
+    const Vec2 mirror = k.c + k.e[0] + k.e[1] + k.e[2];
+    EXPECT_LE(std::min(Distance(t.tree.cubes().geometry(id).v[0], k.c),
+                       Distance(t.tree.cubes().geometry(id).v[0], mirror)),
+              kVertexTolerancePx);
+  }
+  ExpectColumnsInSync(t.tree.cubes());
+}
+
+// A hexagon whose opposite sides are not parallel is no cuboid's silhouette, nor is a disc
+// (its outline's chords leave the edgels).
+TEST(GestaltTree, OtherHexagonsAndDiscsGiveNoSilhouetteCube) {
+  cv::Mat img = FlatImage({640, 480}, 40);
+  // One pair of opposite sides 21 deg apart, one 2.9 times the other.
+  FillPolygon(img, {{100, 200}, {150, 110}, {300, 110}, {350, 200}, {345, 235}, {150, 290}}, 160);
+  cv::ellipse(img, cv::Point(470, 240), cv::Size(90, 60), 20, 0, 360, cv::Scalar(160), cv::FILLED,
+              cv::LINE_AA);
+  Tree t(img);
+  t.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_GT(t.tree.closures().Size(), 0u);
+  EXPECT_EQ(UnmaskedCubes(t.tree), 0);
 }
 
 TEST(GestaltTree, FlatImageAndNoiseGiveNoCube) {
