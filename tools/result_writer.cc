@@ -537,10 +537,11 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
     if (cubes.masked(id)) continue;
     ++shown;
     const auto& v = cubes.geometry(id).v;
-    const cv::Scalar colour =
-        Evidence(cubes.kind(id)) == 0 ? cv::Scalar(255, 200, 0) : cv::Scalar(0, 255, 255);
+    // A silhouette is a view of three faces too: drawn as one, its inner edges predicted.
+    const bool two_faces = cubes.kind(id) == CubeKind::kTwoFaces;
+    const cv::Scalar colour = two_faces ? cv::Scalar(255, 200, 0) : cv::Scalar(0, 255, 255);
     DrawPolygon(shapes, cubes.Outline(id), colour, 2);
-    if (Evidence(cubes.kind(id)) > 0) {
+    if (!two_faces) {
       // Visible inner edges from the common vertex, and the hidden vertex.
       for (int k = 1; k <= 3; ++k) {
         cv::line(shapes, Fixed(v[0]), Fixed(v[k]), colour, 1, cv::LINE_AA, kShift);
