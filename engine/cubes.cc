@@ -9,6 +9,8 @@ namespace gestalt {
 
 namespace {
 constexpr uint32_t kNone = 0xFFFFFFFFu;
+constexpr int kEllipseSamples = 32;      // way 5: points of an ellipse tested against a hexagon
+constexpr double kEllipseSlackPx = 1.5;  // ... taken this far inside it
 
 double DirectedAngle(Vec2 a, Vec2 b) {
   return std::acos(std::clamp(Dot(Normalized(a), Normalized(b)), -1.0, 1.0));
@@ -289,7 +291,7 @@ bool CubeFormer::TryClose(const LineGrouper& g, const FlapStore& flaps, Candidat
   return true;
 }
 
-void CubeFormer::OnClosure(const ClosureStore& closures, ClosureId c,
+void CubeFormer::OnClosure(const LineGrouper& g, const ClosureStore& closures, ClosureId c,
                            std::vector<CubeId>& created) {
   created.clear();
   if (!options_.silhouettes || closures.size(c) < 6) return;
@@ -333,6 +335,27 @@ void CubeFormer::OnClosure(const ClosureStore& closures, ClosureId c,
     const double le = Norm(e), lo = Norm(o);
     if (std::max(le, lo) > options_.silhouette_max_length_ratio * std::min(le, lo)) return;
     angle_sum += angle;
+  }
+  // The same outline as a detected ellipse: most of the ellipse inside the hexagon, and
+  // areas alike (a cap's polygon; an ellipse printed on a box's face is far smaller).
+  const double hex_area = PolygonArea(h);
+  for (uint32_t e = 0; e < g.ellipse_count(); ++e) {
+    const Ellipse& el = g.ellipse(e);
+    const double ell_area = std::numbers::pi * el.a * el.b;
+    if (hex_area > options_.silhouette_ellipse_area * ell_area ||
+        ell_area > options_.silhouette_ellipse_area * hex_area) {
+      continue;
+    }
+    const double cs = std::cos(el.angle), sn = std::sin(el.angle);
+    int inside = 0;
+    for (int k = 0; k < kEllipseSamples; ++k) {
+      const double t = 2 * std::numbers::pi * k / kEllipseSamples;
+      // Pulled in by the fit tolerance: a chord may cut the ellipse by a pixel.
+      const double x = std::max(0.0, el.a - kEllipseSlackPx) * std::cos(t);
+      const double y = std::max(0.0, el.b - kEllipseSlackPx) * std::sin(t);
+      inside += Inside(h, Vec2{el.cx + x * cs - y * sn, el.cy + x * sn + y * cs}) ? 1 : 0;
+    }
+    if (inside >= options_.silhouette_ellipse_inside * kEllipseSamples) return;
   }
   double support = 0;
   for (int i = 0; i < 6; ++i) {

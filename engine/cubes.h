@@ -44,8 +44,10 @@
 //     its chords) make a cuboid. The three-face vertex C is where the faces' parallelograms
 //     predict it, C = V1 + V2 - F12 averaged over the faces, for each of the two ways to
 //     assign alternate corners to V1..V3; the way whose inner edges C -> Vi are better covered
-//     by edgels is kept. sig = 10 * mean side support * 100 exp(-(sum of the 3 pair angles) /
-//     20 deg), the scale of a rectangle's (support x parallelity), below a flap of two faces.
+//     by edgels is kept. A hexagon around a detected ellipse of about its area is that
+//     ellipse's polygon and makes no cube. sig = 10 * mean side support * 100 exp(-(sum of the 3
+//     pair angles) / 20 deg), the scale of a rectangle's (support x parallelity), below a flap of
+//     two faces.
 #pragma once
 
 #include <array>
@@ -109,6 +111,11 @@ struct CubeOptions {
   double silhouette_max_angle = 0.3490658503988659;  // 20 deg
   // Opposite sides' lengths within this ratio (parallel projection: equal).
   double silhouette_max_length_ratio = 2.0;
+  // A hexagon that holds silhouette_ellipse_inside of a detected ellipse's outline, with
+  // areas within silhouette_ellipse_area of each other, is that ellipse's polygon (the lines
+  // fitted along a cylinder's cap meet outside it), not a box.
+  double silhouette_ellipse_inside = 0.9;
+  double silhouette_ellipse_area = 1.5;
   bool silhouettes = true;  // create way-5 hypotheses at all
 };
 
@@ -175,7 +182,8 @@ class CubeFormer {
   void OnLJunction(const LineGrouper& g, const FlapStore& flaps, uint32_t l,
                    std::vector<CubeId>& created);
   // Way 5: is the new closure a cuboid's silhouette?
-  void OnClosure(const ClosureStore& closures, ClosureId c, std::vector<CubeId>& created);
+  void OnClosure(const LineGrouper& g, const ClosureStore& closures, ClosureId c,
+                 std::vector<CubeId>& created);
   const CubeStore& cubes() const { return store_; }
   // Room for `cubes` cubes, `keys` three-flap cubes tested for duplicates, `candidates`
   // flap corners waiting for a closing L-junction (way 2), `flaps` flaps (the rectangle

@@ -164,7 +164,7 @@ void GestaltTree::Propagate(const JunctionEvent& e, const GestaltObserver& obser
   closures_.OnJunction(grouper_, e.type, e.id, new_closures_);
   report(GestaltType::kClosure, new_closures_);
   for (const ClosureId c : new_closures_) {
-    cubes_.OnClosure(closures(), c, new_cubes_);
+    cubes_.OnClosure(grouper_, closures(), c, new_cubes_);
     report(GestaltType::kCube, new_cubes_);
     rectangles_.OnClosure(grouper_, closures(), c, new_rectangles_);
     report(GestaltType::kRectangle, new_rectangles_);

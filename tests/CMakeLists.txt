@@ -87,8 +87,9 @@ gestalt_add_test(tools detect_command_test
   SOURCES tools/detect_command_test.cc
   DEPS gestalt_test_support nlohmann_json::nlohmann_json opencv_imgcodecs)
 target_compile_definitions(tools_detect_command_test PRIVATE
-  GESTALT_BINARY="$<TARGET_FILE:gestalt>")
-add_dependencies(tools_detect_command_test gestalt)
+  GESTALT_BINARY="$<TARGET_FILE:gestalt>"
+  GESTALT_DRAW_SCENE_BINARY="$<TARGET_FILE:gestalt_draw_scene>")
+add_dependencies(tools_detect_command_test gestalt gestalt_draw_scene)
 gestalt_add_test(tools stream_command_test
   SOURCES tools/stream_command_test.cc
   DEPS gestalt_test_support nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc

@@ -14,3 +14,8 @@ add_executable(gestalt_plot_curve plot_curve.cc)
 target_link_libraries(gestalt_plot_curve PRIVATE nlohmann_json::nlohmann_json opencv_imgproc
                                                  opencv_imgcodecs CLI11::CLI11)
 gestalt_set_warnings(gestalt_plot_curve)
+
+# Draws the bundled sample scenes (tools/samples/README.md).
+add_executable(gestalt_draw_scene draw_scene.cc)
+target_link_libraries(gestalt_draw_scene PRIVATE opencv_imgproc opencv_imgcodecs CLI11::CLI11)
+gestalt_set_warnings(gestalt_draw_scene)

@@ -17,6 +17,7 @@
 namespace gestalt {
 namespace {
 
+using testing::AddGaussianNoise;
 using testing::FillPolygon;
 using testing::FlatImage;
 using testing::ViewOfMat;
@@ -106,6 +107,12 @@ double BestConeIoU(const GestaltTree& tree, const std::vector<cv::Point2d>& trut
   return best;
 }
 
+uint32_t UnmaskedCubes(const GestaltTree& tree) {
+  uint32_t n = 0;
+  for (uint32_t i = 0; i < tree.cubes().Size(); ++i) n += tree.cubes().masked(CubeId(i)) ? 0 : 1;
+  return n;
+}
+
 uint32_t Unmasked(const CylinderStore& c) {
   uint32_t n = 0;
   for (uint32_t i = 0; i < c.Size(); ++i) n += c.masked(CylinderId(i)) ? 0 : 1;
@@ -124,6 +131,7 @@ TEST(Cylinders, StandingCylinderHasItsOutline) {
   f.tree.Run(Budget::Cycles(kManyCycles));
   EXPECT_GE(f.tree.grouper().e_junctions().Size(), 2u);
   EXPECT_GE(BestCylinderIoU(f.tree, truth), kMinIoU);
+  EXPECT_EQ(UnmaskedCubes(f.tree), 0u);  // its outline is no box's silhouette
 }
 
 // A lying cylinder with its near cap toward the camera and the body receding to the left.
@@ -134,6 +142,27 @@ TEST(Cylinders, LyingCylinderHasItsOutline) {
   Frame f(img);
   f.tree.Run(Budget::Cycles(kManyCycles));
   EXPECT_GE(BestCylinderIoU(f.tree, truth), kMinIoU);
+  EXPECT_EQ(UnmaskedCubes(f.tree), 0u);
+}
+
+// A lying cylinder seen from its side, its near cap lit: the cap and the body's edges close
+// as a hexagon whose opposite sides are nearly parallel. It holds the cap's ellipse and is no
+// box's silhouette (as tools/draw_scene.cc draws it).
+TEST(Cylinders, CapPolygonIsNoBoxSilhouette) {
+  cv::Mat img = FlatImage({640, 480}, 114);
+  const Ellipse near{480, 385, 34, 16, kPi / 2}, far{330, 385, 34, 16, kPi / 2};
+  std::vector<cv::Point2d> body = {{330, 351}, {480, 351}, {480, 419}, {330, 419}};
+  for (const auto& p : EllipsePoints(far)) {
+    if (p.x <= 330) body.push_back(p);
+  }
+  FillPolygon(img, Hull(body), 56);
+  FillPolygon(img, EllipsePoints(near), 70);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 0.7);  // a lens's softness, as a render's
+  AddGaussianNoise(img, 2.0, 1);
+  Frame f(img);
+  ASSERT_GE(f.low_level.ellipses().Size(), 1u);
+  f.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_EQ(UnmaskedCubes(f.tree), 0u);
 }
 
 TEST(Cylinders, EllipseAloneIsNoCylinder) {
@@ -144,6 +173,7 @@ TEST(Cylinders, EllipseAloneIsNoCylinder) {
   f.tree.Run(Budget::Cycles(kManyCycles));
   EXPECT_EQ(f.tree.cylinders().Size(), 0u);
   EXPECT_EQ(f.tree.cones().Size(), 0u);
+  EXPECT_EQ(UnmaskedCubes(f.tree), 0u);  // nor a box, however its outline is cut into lines
 }
 
 // A cone seen from above its base: the apex and the front half of the base rim.

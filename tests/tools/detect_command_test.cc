@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
@@ -24,6 +25,9 @@
 #include "tests/support/synthetic_images.h"
 #include "tests/support/temp_dir.h"
 
+#ifndef GESTALT_DRAW_SCENE_BINARY
+#error "GESTALT_DRAW_SCENE_BINARY must name the built gestalt_draw_scene executable"
+#endif
 #ifndef GESTALT_BINARY
 #error "GESTALT_BINARY must name the built gestalt executable"
 #endif
@@ -600,6 +604,36 @@ TEST(GestaltCli, ShapeEvaluatorFindsTheDrawnCylinderAndCone) {
     EXPECT_EQ(m["recall"], 1.0) << cls << "\n" << eval.out;
     EXPECT_EQ(m["precision"], 1.0) << cls << "\n" << eval.out;
   }
+}
+
+// The quick start's sample scene (tools/samples/scene_plain.jpg, drawn by
+// gestalt_draw_scene): every shape in it is found, and nothing else -- the shaded cube by its
+// three faces, the box of one colour by its silhouette, both cylinders and the cone, and no box
+// on the lying cylinder's cap.
+TEST(GestaltCli, DrawnSampleSceneGivesEveryShapeOnce) {
+  ScopedTempDir dir;
+  const fs::path image = dir.File("scene.jpg");
+  const Result draw = RunProgram(GESTALT_DRAW_SCENE_BINARY, {"--out", image.string()}, dir);
+  ASSERT_EQ(draw.exit_code, 0) << draw.err;
+  const fs::path out = dir.File("out");
+  const Result detect = RunGestalt(
+      {"detect", "-q", "--budget-cycles", "40000", "--out", out.string(), image.string()}, dir);
+  ASSERT_EQ(detect.exit_code, 0) << detect.err;
+  const nlohmann::json doc = ReadJson(out / "scene.json");
+  std::map<std::string, int> kinds;
+  for (const auto& shape : doc["shapes"]) {
+    ++kinds[shape["type"].get<std::string>() + "/" + shape["kind"].get<std::string>()];
+  }
+  EXPECT_EQ(kinds["cube/three_flaps"], 1) << doc["shapes"].dump();
+  EXPECT_EQ(kinds["cube/silhouette"], 1) << doc["shapes"].dump();
+  EXPECT_EQ(doc["shapes"].size(), 5u) << doc["shapes"].dump();  // + 2 cylinders and a cone
+  int cylinders = 0, cones = 0;
+  for (const auto& shape : doc["shapes"]) {
+    cylinders += shape["type"] == "cylinder" ? 1 : 0;
+    cones += shape["type"] == "cone" ? 1 : 0;
+  }
+  EXPECT_EQ(cylinders, 2);
+  EXPECT_EQ(cones, 1);
 }
 
 }  // namespace
