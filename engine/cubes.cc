@@ -60,6 +60,7 @@ CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
   centre_.push_back(c);
   radius_.push_back(static_cast<float>(r));
   masked_by_.push_back(CubeId::kInvalid);
+  claimed_by_.push_back(CubeId::kInvalid);
   MaskNew(id.value);
   return id;
 }
@@ -78,6 +79,7 @@ void CubeStore::Reserve(std::size_t n) {
   valid_.reserve(n);
   centre_.reserve(n);
   masked_by_.reserve(n);
+  claimed_by_.reserve(n);
 }
 
 void CubeStore::Clear() {
@@ -92,6 +94,7 @@ void CubeStore::Clear() {
   centre_.clear();
   radius_.clear();
   masked_by_.clear();
+  claimed_by_.clear();
 }
 
 void CubeStore::MaskNew(uint32_t k) {
@@ -109,6 +112,27 @@ void CubeStore::MaskNew(uint32_t k) {
     }
     if (masks(i, k) && (masked_by_[k] == CubeId::kInvalid || stronger(i, masked_by_[k]))) {
       masked_by_[k] = i;
+    }
+  }
+}
+
+void ClaimByCylinders(CubeStore& cubes, const CylinderStore& cylinders, double overlap) {
+  for (uint32_t i = 0; i < cubes.Size(); ++i) {
+    const CubeId id(i);
+    cubes.set_claimed_by(id, CubeId::kInvalid);
+    if (cubes.masked(id) || Evidence(cubes.kind(id)) > 0) continue;
+    Box box;
+    for (const Vec2& p : cubes.geometry(id).v) box.Add(p);
+    for (uint32_t k = 0; k < cylinders.Size(); ++k) {
+      const CylinderId c(k);
+      if (cylinders.masked(c)) continue;
+      Box cb;
+      cb.Add(cylinders.cap(c, 0));
+      cb.Add(cylinders.cap(c, 1));
+      if (BoxIoU(box, cb) >= overlap) {
+        cubes.set_claimed_by(id, k);
+        break;
+      }
     }
   }
 }

@@ -55,6 +55,7 @@
 #include <vector>
 
 #include "engine/closures.h"
+#include "engine/cylinders.h"
 #include "engine/flaps.h"
 #include "engine/flat_hash.h"
 #include "engine/geometry.h"
@@ -117,6 +118,11 @@ struct CubeOptions {
   double silhouette_ellipse_inside = 0.9;
   double silhouette_ellipse_area = 1.5;
   bool silhouettes = true;  // create way-5 hypotheses at all
+  // Across classes (ClaimByCylinders): a cube of the weakest evidence (two faces, a
+  // silhouette) whose box overlaps an unmasked cylinder's by this IoU or more is that
+  // cylinder -- its body and cap found as two "faces", or its outline cut into six lines.
+  // On playground-seq at 50 ms it removed 9 false cubes and no true one (docs/RESULTS.md).
+  double cylinder_overlap = 0.5;
 };
 
 enum class CubeKind : uint8_t { kThreeFlaps = 0, kClosedFlap = 1, kTwoFaces = 2, kSilhouette = 3 };
@@ -150,13 +156,19 @@ class CubeStore {
   // Passed the geometry tests (8.3); invalid cubes are kept but masked.
   bool valid(CubeId c) const { return valid_[c.value] != 0; }
   CubeId masked_by(CubeId c) const { return CubeId(masked_by_[c.value]); }
-  bool masked(CubeId c) const { return !valid(c) || masked_by_[c.value] != CubeId::kInvalid; }
+  bool masked(CubeId c) const {
+    return !valid(c) || masked_by_[c.value] != CubeId::kInvalid ||
+           claimed_by_[c.value] != CubeId::kInvalid;
+  }
+  // The cylinder whose place a weak cube takes (ClaimByCylinders), or kInvalid.
+  uint32_t claimed_by(CubeId c) const { return claimed_by_[c.value]; }
+  void set_claimed_by(CubeId c, uint32_t cylinder) { claimed_by_[c.value] = cylinder; }
   // Convex hull of the 7 visible and the hidden vertex: the cuboid's silhouette.
   std::vector<Vec2> Outline(CubeId c) const;
   std::vector<std::size_t> ColumnSizes() const {
-    return {kind_.size(),        geo_.size(),    flaps_.size(),    closing_l_.size(),
-            parallelity_.size(), ratio_.size(),  sig_.size(),      valid_.size(),
-            centre_.size(),      radius_.size(), masked_by_.size()};
+    return {kind_.size(),        geo_.size(),    flaps_.size(),     closing_l_.size(),
+            parallelity_.size(), ratio_.size(),  sig_.size(),       valid_.size(),
+            centre_.size(),      radius_.size(), masked_by_.size(), claimed_by_.size()};
   }
 
  private:
@@ -170,7 +182,12 @@ class CubeStore {
   std::vector<Vec2> centre_;
   std::vector<float> radius_;
   std::vector<uint32_t> masked_by_;
+  std::vector<uint32_t> claimed_by_;
 };
+
+// Marks every unmasked cube of evidence 0 whose bounding box overlaps an unmasked
+// cylinder's by `overlap` (IoU) or more as claimed by it (masked); redone from scratch.
+void ClaimByCylinders(CubeStore& cubes, const CylinderStore& cylinders, double overlap);
 
 class CubeFormer {
  public:
@@ -185,6 +202,7 @@ class CubeFormer {
   void OnClosure(const LineGrouper& g, const ClosureStore& closures, ClosureId c,
                  std::vector<CubeId>& created);
   const CubeStore& cubes() const { return store_; }
+  CubeStore& mutable_cubes() { return store_; }
   // Room for `cubes` cubes, `keys` three-flap cubes tested for duplicates, `candidates`
   // flap corners waiting for a closing L-junction (way 2), `flaps` flaps (the rectangle
   // pair table) and closures of `closure_lines` lines (way 5). Never shrinks.

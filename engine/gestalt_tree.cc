@@ -25,6 +25,7 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
     }
   }
   cubes_.Prepare(options.cubes, edge_map_.data(), w, h);
+  options_cylinder_overlap_ = options.cubes.cylinder_overlap;
   cylinders_.Prepare(options.cylinders, edge_map_.data(), w, h, gradient);
   cones_.Prepare(options.cones, edge_map_.data(), w, h, gradient);
 }
@@ -124,6 +125,8 @@ const LineGroupingSummary& GestaltTree::Run(const Budget& budget, const GestaltO
   const LineGroupingSummary& s = grouper_.Run(budget, chain);
   // Line-ownership masking of the closures found so far (reference 5).
   closures_.mutable_closures().Mask(grouper_.lines().Size());
+  // Across classes: the weakest cubes on a cylinder's place are that cylinder.
+  ClaimByCylinders(cubes_.mutable_cubes(), cylinders(), options_cylinder_overlap_);
   return s;
 }
 

@@ -378,7 +378,10 @@ void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"ratio", Round2(cubes.ratio(id))},
                   {"valid", cubes.valid(id)},
                   {"sig", cubes.sig(id)},
-                  {"masked_by", MaskedJson(cubes.masked_by(id))}});
+                  {"masked_by", MaskedJson(cubes.masked_by(id))},
+                  {"claimed_by_cylinder", cubes.claimed_by(id) != CubeId::kInvalid
+                                              ? nlohmann::json(cubes.claimed_by(id))
+                                              : nlohmann::json()}});
   }
   gestalts["closures"] = std::move(cl);
   gestalts["rectangles"] = std::move(rs);

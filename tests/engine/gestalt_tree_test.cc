@@ -269,6 +269,36 @@ TEST(GestaltTree, MaskingKeepsTheStrongerOfTwoOverlappingCubes) {
   EXPECT_FALSE(store.masked(strong));
 }
 
+// Across classes: a two-face cube where a cylinder stands is that cylinder (its body and cap
+// found as two faces); a three-face cube there, or a two-face cube elsewhere, stays.
+TEST(GestaltTree, CylindersClaimTheWeakestCubesOnTheirPlace) {
+  CubeStore cubes;
+  CylinderStore cylinders;
+  const uint32_t none = CubeId::kInvalid;
+  const auto geo = [](Vec2 c) { return Layout(StandardCube(c, 0.5)); };
+  const CubeId on = cubes.Append(CubeKind::kTwoFaces, geo({300, 200}), {0, none, none}, none, 0.0,
+                                 1.0, 300.0, true);
+  const CubeId strong =
+      cubes.Append(CubeKind::kThreeFlaps, geo({520, 220}), {1, 2, 3}, none, 0.1, 1.0, 200.0, true);
+  const CubeId away = cubes.Append(CubeKind::kTwoFaces, geo({100, 400}), {4, none, none}, none, 0.0,
+                                   1.0, 300.0, true);
+  // A cylinder over each of the first two cubes' boxes: caps at its top and bottom.
+  for (const CubeId c : {on, strong}) {
+    Box box;
+    for (const Vec2& p : cubes.geometry(c).v) box.Add(p);
+    const double cx = (box.x0 + box.x1) / 2, w = (box.x1 - box.x0) / 2;
+    cylinders.Append(CylinderKind::kOneCap, Ellipse{cx, box.y0 + 8, w, 8, 0},
+                     Ellipse{cx, box.y1 - 8, w, 8, 0}, 0, none, 0, 1, 0.1f, 1.0f, 100.0f);
+  }
+  for (const CubeId c : {on, strong, away}) EXPECT_FALSE(cubes.masked(c));
+  ClaimByCylinders(cubes, cylinders, CubeOptions{}.cylinder_overlap);
+  EXPECT_TRUE(cubes.masked(on));
+  EXPECT_EQ(cubes.claimed_by(on), 0u);
+  EXPECT_FALSE(cubes.masked(strong));
+  EXPECT_FALSE(cubes.masked(away));
+  ExpectColumnsInSync(cubes);
+}
+
 TEST(GestaltTree, CubeGeometryTestsRejectSkewAndExtremeProportions) {
   CubeOptions o;
   const auto layout = Layout;
