@@ -203,6 +203,7 @@ class CubeFormer {
                  std::vector<CubeId>& created);
   const CubeStore& cubes() const { return store_; }
   CubeStore& mutable_cubes() { return store_; }
+  const CubeOptions& options() const { return options_; }
   // Room for `cubes` cubes, `keys` three-flap cubes tested for duplicates, `candidates`
   // flap corners waiting for a closing L-junction (way 2), `flaps` flaps (the rectangle
   // pair table) and closures of `closure_lines` lines (way 5). Never shrinks.

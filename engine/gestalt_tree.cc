@@ -25,7 +25,6 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
     }
   }
   cubes_.Prepare(options.cubes, edge_map_.data(), w, h);
-  options_cylinder_overlap_ = options.cubes.cylinder_overlap;
   cylinders_.Prepare(options.cylinders, edge_map_.data(), w, h, gradient);
   cones_.Prepare(options.cones, edge_map_.data(), w, h, gradient);
 }
@@ -126,7 +125,7 @@ const LineGroupingSummary& GestaltTree::Run(const Budget& budget, const GestaltO
   // Line-ownership masking of the closures found so far (reference 5).
   closures_.mutable_closures().Mask(grouper_.lines().Size());
   // Across classes: the weakest cubes on a cylinder's place are that cylinder.
-  ClaimByCylinders(cubes_.mutable_cubes(), cylinders(), options_cylinder_overlap_);
+  ClaimByCylinders(cubes_.mutable_cubes(), cylinders(), cubes_.options().cylinder_overlap);
   return s;
 }
 

@@ -163,8 +163,7 @@ class GestaltTree {
   CubeFormer cubes_;
   CylinderFormer cylinders_;
   ConeFormer cones_;
-  double options_cylinder_overlap_ = 0.5;  // CubeOptions::cylinder_overlap
-  std::vector<uint8_t> edge_map_;          // per pixel: an edgel lies here (cubes' way 4)
+  std::vector<uint8_t> edge_map_;  // per pixel: an edgel lies here (cubes' way 4)
   std::vector<ClosureId> new_closures_;
   std::vector<RectangleId> new_rectangles_;
   std::vector<FlapId> new_flaps_;

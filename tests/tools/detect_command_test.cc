@@ -73,6 +73,21 @@ nlohmann::json ReadJson(const fs::path& path) {
   return nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
 }
 
+// Runs shared/eval/evaluate.py on the results in `out` against the ground truth in
+// dir/gt (every image must have a result); `figures` gets its --json output, `report` its
+// printed tables.
+void RunShapeEvaluator(const fs::path& evaluator, const ScopedTempDir& dir, const fs::path& out,
+                       nlohmann::json& figures, std::string& report) {
+  const Result eval = RunProgram("python3",
+                                 {evaluator.string(), "--gt", dir.File("gt").string(), out.string(),
+                                  "--json", dir.File("eval.json").string(), "--require-all"},
+                                 dir);
+  ASSERT_EQ(eval.exit_code, 0) << eval.out << eval.err;
+  figures = ReadJson(dir.File("eval.json"));
+  report = eval.out;
+  ASSERT_TRUE(figures["runs"].is_array() && !figures["runs"].empty()) << figures.dump();
+}
+
 TEST(GestaltCli, HelpExitsZero) {
   ScopedTempDir dir;
   const Result top = RunGestalt({"--help"}, dir);
@@ -515,17 +530,12 @@ TEST(GestaltCli, ShapeEvaluatorAcceptsOutputAndFindsTheDrawnCube) {
   for (const char* key : {"closures", "rectangles", "flaps", "cubes"}) {
     EXPECT_TRUE(doc["gestalts"][key].is_array()) << key;
   }
-  const Result eval =
-      RunProgram("python3",
-                 {evaluator->string(), "--gt", dir.File("gt").string(), out.string(), "--json",
-                  dir.File("eval.json").string(), "--require-all"},
-                 dir);
-  ASSERT_EQ(eval.exit_code, 0) << eval.out << eval.err;
-  const nlohmann::json figures = ReadJson(dir.File("eval.json"));
-  ASSERT_TRUE(figures["runs"].is_array() && !figures["runs"].empty()) << figures.dump();
+  nlohmann::json figures;
+  std::string report;
+  ASSERT_NO_FATAL_FAILURE(RunShapeEvaluator(*evaluator, dir, out, figures, report));
   const nlohmann::json& cube = figures["runs"][0]["per_class"]["cube"];
-  EXPECT_EQ(cube["recall"], 1.0) << eval.out;
-  EXPECT_EQ(cube["precision"], 1.0) << eval.out;
+  EXPECT_EQ(cube["recall"], 1.0) << report;
+  EXPECT_EQ(cube["precision"], 1.0) << report;
 }
 
 // A drawn standing cylinder and a cone: both in `shapes`, both found by the evaluator (issue 6:
@@ -591,18 +601,13 @@ TEST(GestaltCli, ShapeEvaluatorFindsTheDrawnCylinderAndCone) {
   for (const char* key : {"e_junctions", "ext_ellipses", "apexes", "cylinders", "cones"}) {
     EXPECT_TRUE(doc["gestalts"][key].is_array()) << key;
   }
-  const Result eval =
-      RunProgram("python3",
-                 {evaluator->string(), "--gt", dir.File("gt").string(), out.string(), "--json",
-                  dir.File("eval.json").string(), "--require-all"},
-                 dir);
-  ASSERT_EQ(eval.exit_code, 0) << eval.out << eval.err;
-  const nlohmann::json figures = ReadJson(dir.File("eval.json"));
-  ASSERT_TRUE(figures["runs"].is_array() && !figures["runs"].empty()) << figures.dump();
+  nlohmann::json figures;
+  std::string report;
+  ASSERT_NO_FATAL_FAILURE(RunShapeEvaluator(*evaluator, dir, out, figures, report));
   for (const char* cls : {"cylinder", "cone"}) {
     const nlohmann::json& m = figures["runs"][0]["per_class"][cls];
-    EXPECT_EQ(m["recall"], 1.0) << cls << "\n" << eval.out;
-    EXPECT_EQ(m["precision"], 1.0) << cls << "\n" << eval.out;
+    EXPECT_EQ(m["recall"], 1.0) << cls << "\n" << report;
+    EXPECT_EQ(m["precision"], 1.0) << cls << "\n" << report;
   }
 }
 
