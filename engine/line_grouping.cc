@@ -153,7 +153,7 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
       const int n_px = edge.StepPixels(k, xs, ys);
       for (int q = 0; q < n_px; ++q) {
         if (xs[q] >= 0 && ys[q] >= 0 && xs[q] < width_ && ys[q] < height_) {
-          index_.Record(e, xs[q], ys[q]);
+          index_.Record(search_, e, xs[q], ys[q]);
         }
       }
     }

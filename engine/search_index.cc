@@ -25,7 +25,8 @@ void SearchLineIndex::Prepare(int width, int height, uint32_t capacity) {
   summary_per_cell_ = (words_per_cell_ + 63) / 64;
   overflows_ = 0;
   pixel_slots_.assign(pixels, 0);
-  slot_id_.assign(cells * kSlotsPerCell, 0);
+  // Slots are read only below slot_count_, so they need no clearing.
+  if (slot_.size() < cells * kSlotsPerCell) slot_.resize(cells * kSlotsPerCell);
   slot_count_.assign(cells, 0);
   last_cell_.assign(capacity, kNoCell);
   last_slot_.assign(capacity, -1);

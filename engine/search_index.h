@@ -3,7 +3,7 @@
 // (vs3-algorithms.md 3.1-3.2), done with bitset bins.
 //
 //   image ──► cells of 8 x 8 px; each cell hands out up to 16 local slots, one per search
-//   │         line that draws in it (slot -> search-line id table, 16 x uint32 per cell)
+//   │         line that draws in it (slot -> search-line id and packed owner/kind, 16 x 8 bytes)
 //   └──────► per pixel, one 16-bit word: bit s set when the line in slot s drew the pixel
 //
 // Drawing pixel p of search line i: the set bits of p's word (std::countr_zero) are exactly
@@ -17,7 +17,7 @@
 // as the vote image's for the same growth sequence (differential test:
 // tests/engine/search_index_test.cc).
 //
-// Memory at 640x480: 0.6 MB of pixel words, 0.3 MB of slot tables, plus ids / 8 bytes per
+// Memory at 640x480: 0.6 MB of pixel words, 0.6 MB of slot tables, plus ids / 8 bytes per
 // overflowing cell. Speed against the vote image: docs/RESULTS.md.
 // Prepare() sizes it once per frame; a frame of the same size whose search lines and overflow
 // bins fit the room earlier frames or Reserve() left allocates nothing.
@@ -56,22 +56,22 @@ class SearchLineIndex {
   void Draw(const SearchLineStore& lines, SearchLineId id, int32_t x, int32_t y, OnHit&& on_hit) {
     const std::size_t cell = Cell(x, y);
     const std::size_t pixel = Pixel(x, y);
-    const int slot = SlotOf(id, cell);
+    const int slot = SlotOf(lines, id, cell);
     SlotWord& word = pixel_slots_[pixel];
     const uint64_t overflow_bit = uint64_t{1} << (pixel & 63);
     const bool overflow_here = (overflow_pixels_[pixel >> 6] & overflow_bit) != 0;
     if (word != 0 || overflow_here) {
-      const uint32_t owner = lines.owner(id);
-      const OwnerType owner_type = lines.owner_type(id);
-      const SearchKind kind = lines.kind(id);
-      const auto consider = [&](SearchLineId j) {
-        if (lines.owner(j) == owner && lines.owner_type(j) == owner_type) return false;
-        return Admissible(kind, lines.kind(j));
+      // Another owner's line of an admissible kind, read from the packed key alone.
+      const uint32_t key = Key(lines, id);
+      const uint32_t admissible = kAdmissibleMask[key & kKindMask];
+      const auto consider = [&](uint32_t key_j) {
+        return (key_j >> kKindBits) != (key >> kKindBits) &&
+               ((admissible >> (key_j & kKindMask)) & 1u) != 0;
       };
-      const uint32_t* slot_ids = slot_id_.data() + cell * kSlotsPerCell;
+      const Slot* slots = slot_.data() + cell * kSlotsPerCell;
       for (uint32_t bits = word; bits != 0; bits &= bits - 1) {
-        const SearchLineId j(slot_ids[std::countr_zero(bits)]);
-        if (consider(j)) on_hit(j);
+        const Slot& s = slots[std::countr_zero(bits)];
+        if (consider(s.key)) on_hit(SearchLineId(s.id));
       }
       if (overflow_here) {
         const uint64_t* words = OverflowBin(cell);
@@ -81,7 +81,7 @@ class SearchLineIndex {
             const uint32_t w = s * 64 + static_cast<uint32_t>(std::countr_zero(sw));
             for (uint64_t b = words[w]; b != 0; b &= b - 1) {
               const SearchLineId j(w * 64 + static_cast<uint32_t>(std::countr_zero(b)));
-              if (consider(j) && lines.Occupies(j, x, y)) on_hit(j);
+              if (consider(Key(lines, j)) && lines.Occupies(j, x, y)) on_hit(j);
             }
           }
         }
@@ -92,16 +92,16 @@ class SearchLineIndex {
 
   // Records id at (x, y) without looking for hits (a line's own edge E is drawn whole at
   // registration, reference 3.2).
-  void Record(SearchLineId id, int32_t x, int32_t y) {
+  void Record(const SearchLineStore& lines, SearchLineId id, int32_t x, int32_t y) {
     const std::size_t cell = Cell(x, y);
-    Set(Pixel(x, y), SlotOf(id, cell));
+    Set(Pixel(x, y), SlotOf(lines, id, cell));
   }
 
   std::size_t MemoryBytes() const {
     return pixel_slots_.capacity() * sizeof(SlotWord) +
            (overflow_pool_.capacity() + overflow_pixels_.capacity()) * sizeof(uint64_t) +
-           (slot_id_.capacity() + last_cell_.capacity() + overflow_bin_.capacity()) *
-               sizeof(uint32_t) +
+           slot_.capacity() * sizeof(Slot) +
+           (last_cell_.capacity() + overflow_bin_.capacity()) * sizeof(uint32_t) +
            (slot_count_.capacity() + last_slot_.capacity()) * sizeof(int8_t);
   }
   // Lines that found their cell full (their cells use the slower overflow bin).
@@ -110,6 +110,20 @@ class SearchLineIndex {
  private:
   static constexpr uint32_t kNoCell = 0xFFFFFFFFu;
   static constexpr uint32_t kNoBin = 0xFFFFFFFFu;
+  // A slot keeps its line's owner and kind packed beside the id, so that sorting out the
+  // lines of a pixel reads only the cell's slot table: key = (owner << 5) | (type << 4) | kind.
+  static constexpr uint32_t kKindBits = 4;
+  static constexpr uint32_t kKindMask = (1u << kKindBits) - 1;
+  static constexpr uint32_t kMaxOwner = (1u << (32 - kKindBits - 1)) - 1;
+  struct Slot {
+    uint32_t id;
+    uint32_t key;
+  };
+  static uint32_t Key(const SearchLineStore& lines, SearchLineId id) {
+    return (lines.owner(id) << (kKindBits + 1)) |
+           (static_cast<uint32_t>(lines.owner_type(id)) << kKindBits) |
+           static_cast<uint32_t>(lines.kind(id));
+  }
 
   // A bin: words_per_cell_ id words, then summary_per_cell_ summary words.
   std::size_t BinWords() const { return words_per_cell_ + summary_per_cell_; }
@@ -126,13 +140,14 @@ class SearchLineIndex {
            static_cast<std::size_t>(x);
   }
   // The line's slot in `cell` (-1: the cell is full, the line goes to the overflow bin).
-  int SlotOf(SearchLineId id, std::size_t cell) {
+  int SlotOf(const SearchLineStore& lines, SearchLineId id, std::size_t cell) {
     GESTALT_CHECK(id.value < capacity_);
     if (last_cell_[id.value] == cell) return last_slot_[id.value];
     int slot = -1;
     if (slot_count_[cell] < kSlotsPerCell) {
       slot = slot_count_[cell]++;
-      slot_id_[cell * kSlotsPerCell + static_cast<std::size_t>(slot)] = id.value;
+      GESTALT_CHECK(lines.owner(id) <= kMaxOwner);
+      slot_[cell * kSlotsPerCell + static_cast<std::size_t>(slot)] = {id.value, Key(lines, id)};
     } else {
       ++overflows_;
       if (overflow_bin_[cell] == kNoBin) {
@@ -167,7 +182,7 @@ class SearchLineIndex {
   uint32_t summary_per_cell_ = 0;
   uint64_t overflows_ = 0;
   std::vector<SlotWord> pixel_slots_;    // per pixel: slots of the lines that drew it
-  std::vector<uint32_t> slot_id_;        // per cell: kSlotsPerCell search-line ids
+  std::vector<Slot> slot_;               // per cell: kSlotsPerCell search lines (id, key)
   std::vector<int8_t> slot_count_;       // per cell: slots handed out (<= 64)
   std::vector<uint32_t> last_cell_;      // per search line: the cell of its last pixel
   std::vector<int8_t> last_slot_;        // per search line: its slot there (-1: overflow)

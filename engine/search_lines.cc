@@ -2,17 +2,6 @@
 
 namespace gestalt {
 
-bool Admissible(SearchKind a, SearchKind b) {
-  const auto is_ellipse = [](SearchKind k) { return k >= SearchKind::kEllipseOuterLeft; };
-  if (IsTangent(a) || IsTangent(b)) {
-    // A tangent meets an edge (T), a tangent or a normal (L / collinearity), or an ellipse
-    // line (E-junction).
-    return true;
-  }
-  // Neither is a tangent: only an edge with an ellipse line (E-junction) remains.
-  return (a == SearchKind::kEdge && is_ellipse(b)) || (b == SearchKind::kEdge && is_ellipse(a));
-}
-
 void SearchLineStore::Reserve(std::size_t capacity) {
   line_.reserve(capacity);
   drawn_.reserve(capacity);

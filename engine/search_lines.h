@@ -11,6 +11,7 @@
 // reference's convention (in image coordinates, y down, that is to the right of travel).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -62,7 +63,29 @@ enum class OwnerType : uint8_t { kLine = 0, kEllipse = 1 };
 // Reference 3.2, L1 admissibility: which pairs of search kinds may form a junction.
 // E-TS/TE (T-junction), TS/TE-TS/TE and TS/TE-normals (L or collinearity); the ellipse pairs
 // are E-junctions (not formed yet). Normal-normal, E-normal, E-E are not admissible.
-bool Admissible(SearchKind a, SearchKind b);
+constexpr bool Admissible(SearchKind a, SearchKind b) {
+  const auto is_ellipse = [](SearchKind k) { return k >= SearchKind::kEllipseOuterLeft; };
+  const auto is_tangent = [](SearchKind k) {
+    return k == SearchKind::kTangentStart || k == SearchKind::kTangentEnd;
+  };
+  // A tangent meets an edge (T), a tangent or a normal (L / collinearity), or an ellipse line
+  // (E-junction). Neither a tangent: only an edge with an ellipse line (E-junction) remains.
+  if (is_tangent(a) || is_tangent(b)) return true;
+  return (a == SearchKind::kEdge && is_ellipse(b)) || (b == SearchKind::kEdge && is_ellipse(a));
+}
+// Admissible as bit masks: bit b of kAdmissibleMask[a] is Admissible(a, b) (kinds < 16).
+inline constexpr auto kAdmissibleMask = [] {
+  std::array<uint16_t, 16> m{};
+  for (int a = 0; a <= static_cast<int>(SearchKind::kEllipseInnerRight); ++a) {
+    for (int b = 0; b <= static_cast<int>(SearchKind::kEllipseInnerRight); ++b) {
+      if (Admissible(static_cast<SearchKind>(a), static_cast<SearchKind>(b))) {
+        m[static_cast<std::size_t>(a)] =
+            static_cast<uint16_t>(m[static_cast<std::size_t>(a)] | (1u << b));
+      }
+    }
+  }
+  return m;
+}();
 
 class SearchLineStore {
  public:

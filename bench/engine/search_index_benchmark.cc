@@ -4,6 +4,7 @@
 //
 //   BM_SearchIndex_Bitset/<input>/<W>x<H>      engine SearchLineIndex (bitset bins)
 //   BM_SearchIndex_VoteImage/<input>/<W>x<H>   the reference: per-pixel linked lists
+//   BM_SearchIndex_LoopOnly/<input>/<W>x<H>    the replay loop with no index (the floor)
 //   BM_LineGrouping_Cycles/<input>/<W>x<H>     LineGrouper::Prepare + Run(Cycles(kCycles))
 //
 // Items are growth steps (pixels drawn); "bytes" is the index memory for the frame, "hits"
@@ -84,7 +85,7 @@ void RecordEdges(const SearchLineStore& lines, int width, int height, Index& ind
       const int n = lines.line(id).StepPixels(k, xs, ys);
       for (int q = 0; q < n; ++q) {
         if (xs[q] >= 0 && ys[q] >= 0 && xs[q] < width && ys[q] < height) {
-          index.Record(id, xs[q], ys[q]);
+          index.Record(lines, id, xs[q], ys[q]);
         }
       }
     }
@@ -128,6 +129,27 @@ void BM_SearchIndex_VoteImage(benchmark::State& state, const std::vector<Replay>
   });
 }
 
+// The floor: the same replay loop with an index that does nothing (no hits). No index can run
+// faster than this; it bounds what a ratio against the vote image can reach.
+struct NullIndex {
+  template <typename OnHit>
+  void Draw(const SearchLineStore&, SearchLineId id, int32_t x, int32_t y, OnHit&&) {
+    benchmark::DoNotOptimize(id);
+    benchmark::DoNotOptimize(x);
+    benchmark::DoNotOptimize(y);
+  }
+  void Record(const SearchLineStore&, SearchLineId id, int32_t x, int32_t y) {
+    benchmark::DoNotOptimize(id);
+    benchmark::DoNotOptimize(x);
+    benchmark::DoNotOptimize(y);
+  }
+  std::size_t MemoryBytes() const { return 0; }
+};
+
+void BM_SearchIndex_LoopOnly(benchmark::State& state, const std::vector<Replay>& replays) {
+  RunReplay<NullIndex>(state, replays, [](NullIndex&, const Replay&) {});
+}
+
 void BM_LineGrouping_Cycles(benchmark::State& state, const std::vector<cv::Mat>& images) {
   std::vector<LowLevelFrame> frames(images.size());
   for (std::size_t i = 0; i < images.size(); ++i) {
@@ -161,6 +183,8 @@ void RegisterAll() {
                                  replays);
     benchmark::RegisterBenchmark(("BM_SearchIndex_VoteImage" + suffix).c_str(),
                                  BM_SearchIndex_VoteImage, replays);
+    benchmark::RegisterBenchmark(("BM_SearchIndex_LoopOnly" + suffix).c_str(),
+                                 BM_SearchIndex_LoopOnly, replays);
     benchmark::RegisterBenchmark(("BM_LineGrouping_Cycles" + suffix).c_str(),
                                  BM_LineGrouping_Cycles, set.images);
   });

@@ -160,8 +160,8 @@ DifferentialCounts CompareOnGrowth(SearchLineStore lines, int w, int h, uint64_t
       const int n = line.StepPixels(k, xs, ys);
       for (int q = 0; q < n; ++q) {
         if (xs[q] >= 0 && ys[q] >= 0 && xs[q] < w && ys[q] < h) {
-          index.Record(id, xs[q], ys[q]);
-          votes.Record(id, xs[q], ys[q]);
+          index.Record(lines, id, xs[q], ys[q]);
+          votes.Record(lines, id, xs[q], ys[q]);
         }
       }
     }
@@ -329,7 +329,7 @@ TEST(SearchLineIndex, ReportsOnlyOtherOwnersAdmissibleKindsThatDrewThePixel) {
                                            DenseLine::Make(8, 0, 0, 1), 20);
   SearchLineIndex index;
   index.Prepare(40, 30, lines.Size());
-  for (int32_t x = 0; x < 20; ++x) index.Record(edge, x, 5);
+  for (int32_t x = 0; x < 20; ++x) index.Record(lines, edge, x, 5);
   lines.set_drawn(edge, 20);
   std::vector<SearchLineId> hits;
   const auto collect = [&](SearchLineId j) { hits.push_back(j); };

@@ -36,10 +36,10 @@ class VoteImage {
       }
       if (Admissible(lines.kind(id), lines.kind(j))) on_hit(j);
     }
-    Record(id, x, y);
+    Record(lines, id, x, y);
   }
 
-  void Record(SearchLineId id, int32_t x, int32_t y) {
+  void Record(const SearchLineStore&, SearchLineId id, int32_t x, int32_t y) {
     const std::size_t p = static_cast<std::size_t>(y) * width_ + static_cast<std::size_t>(x);
     elems_.push_back({id.value, head_[p]});
     head_[p] = static_cast<uint32_t>(elems_.size() - 1);
