@@ -133,6 +133,7 @@ void ConeFormer::OnEJunction(const LineGrouper& g, EJunctionId j, std::vector<Co
   out.clear();
   const EJunctionStore& ej = g.e_junctions();
   const uint32_t e = ej.ellipse(j);
+  if (g.ellipse_cap_only(e)) return;  // cap candidates are for cylinders alone
   const Ellipse& base = g.ellipse(e);
   if (base.a < options_.min_ellipse_a) return;
   for (EJunctionId k = ej.first_of_ellipse(e); k.valid(); k = ej.next_of_ellipse(k)) {

@@ -116,21 +116,45 @@ void CubeStore::MaskNew(uint32_t k) {
   }
 }
 
-void ClaimByCylinders(CubeStore& cubes, const CylinderStore& cylinders, double overlap) {
+void ClaimByCylinders(CubeStore& cubes, CylinderStore& cylinders, std::span<const uint8_t> weak,
+                      double overlap) {
+  const auto is_weak = [&](uint32_t k) { return k < weak.size() && weak[k] != 0; };
+  const auto cube_box = [&](CubeId id) {
+    Box box;
+    for (const Vec2& p : cubes.geometry(id).v) box.Add(p);
+    return box;
+  };
+  const auto cylinder_box = [&](CylinderId c) {
+    Box box;
+    box.Add(cylinders.cap(c, 0));
+    box.Add(cylinders.cap(c, 1));
+    return box;
+  };
+  for (uint32_t k = 0; k < cylinders.Size(); ++k) {
+    cylinders.set_claimed_by_cube(CylinderId(k), CylinderId::kInvalid);
+  }
   for (uint32_t i = 0; i < cubes.Size(); ++i) {
     const CubeId id(i);
     cubes.set_claimed_by(id, CubeId::kInvalid);
     if (cubes.masked(id) || Evidence(cubes.kind(id)) > 0) continue;
-    Box box;
-    for (const Vec2& p : cubes.geometry(id).v) box.Add(p);
+    const Box box = cube_box(id);
     for (uint32_t k = 0; k < cylinders.Size(); ++k) {
       const CylinderId c(k);
-      if (cylinders.masked(c)) continue;
-      Box cb;
-      cb.Add(cylinders.cap(c, 0));
-      cb.Add(cylinders.cap(c, 1));
-      if (BoxIoU(box, cb) >= overlap) {
+      if (cylinders.masked(c) || is_weak(k)) continue;
+      if (BoxIoU(box, cylinder_box(c)) >= overlap) {
         cubes.set_claimed_by(id, k);
+        break;
+      }
+    }
+  }
+  for (uint32_t k = 0; k < cylinders.Size(); ++k) {
+    const CylinderId c(k);
+    if (!is_weak(k) || cylinders.masked(c)) continue;
+    const Box cb = cylinder_box(c);
+    for (uint32_t i = 0; i < cubes.Size(); ++i) {
+      if (cubes.masked(CubeId(i))) continue;
+      if (BoxInside(cb, cube_box(CubeId(i))) >= overlap) {
+        cylinders.set_claimed_by_cube(c, i);
         break;
       }
     }
@@ -363,7 +387,7 @@ void CubeFormer::OnClosure(const LineGrouper& g, const ClosureStore& closures, C
   // The same outline as a detected ellipse: most of the ellipse inside the hexagon, and
   // areas alike (a cap's polygon; an ellipse printed on a box's face is far smaller).
   const double hex_area = PolygonArea(h);
-  for (uint32_t e = 0; e < g.ellipse_count(); ++e) {
+  for (uint32_t e = 0; e < g.reported_ellipse_count(); ++e) {  // not the cap candidates
     const Ellipse& el = g.ellipse(e);
     const double ell_area = std::numbers::pi * el.a * el.b;
     if (hex_area > options_.silhouette_ellipse_area * ell_area ||

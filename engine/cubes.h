@@ -52,6 +52,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "engine/closures.h"
@@ -185,9 +186,14 @@ class CubeStore {
   std::vector<uint32_t> claimed_by_;
 };
 
-// Marks every unmasked cube of evidence 0 whose bounding box overlaps an unmasked
-// cylinder's by `overlap` (IoU) or more as claimed by it (masked); redone from scratch.
-void ClaimByCylinders(CubeStore& cubes, const CylinderStore& cylinders, double overlap);
+// Across classes, redone from scratch: every unmasked cube of evidence 0 whose bounding box
+// overlaps an unmasked cylinder's by `overlap` (IoU) or more is claimed by it (masked) --
+// unless that cylinder stands on a cap candidate (weak[k] != 0; an empty span: none does).
+// Then every unmasked cylinder on a cap candidate whose box lies in a still unmasked cube's
+// box by `overlap` of its area or more is claimed by that cube: a partial ellipse on a box's
+// outline is likelier a box's corner than a cap.
+void ClaimByCylinders(CubeStore& cubes, CylinderStore& cylinders, std::span<const uint8_t> weak,
+                      double overlap);
 
 class CubeFormer {
  public:

@@ -51,6 +51,7 @@ void CylinderStore::Clear() {
   polarity_.clear();
   sig_.clear();
   masked_by_.clear();
+  claimed_by_cube_.clear();
 }
 
 void CylinderStore::Reserve(std::size_t n) {
@@ -66,6 +67,7 @@ void CylinderStore::Reserve(std::size_t n) {
   polarity_.reserve(n);
   sig_.reserve(n);
   masked_by_.reserve(n);
+  claimed_by_cube_.reserve(n);
 }
 
 CylinderId CylinderStore::Append(CylinderKind kind, const Ellipse& cap0, const Ellipse& cap1,
@@ -85,6 +87,7 @@ CylinderId CylinderStore::Append(CylinderKind kind, const Ellipse& cap0, const E
   polarity_.push_back(1.0f);
   sig_.push_back(sig);
   masked_by_.push_back(CylinderId());
+  claimed_by_cube_.push_back(CylinderId::kInvalid);
   return id;
 }
 
@@ -100,10 +103,10 @@ std::vector<Vec2> CylinderStore::Outline(CylinderId c) const {
 }
 
 std::vector<std::size_t> CylinderStore::ColumnSizes() const {
-  return {kind_.size(),        cap_[0].size(),   cap_[1].size(),   ellipse_[0].size(),
-          ellipse_[1].size(),  side_[0].size(),  side_[1].size(),  geometry_.size(),
-          far_support_.size(), interior_.size(), polarity_.size(), sig_.size(),
-          masked_by_.size()};
+  return {kind_.size(),        cap_[0].size(),         cap_[1].size(),   ellipse_[0].size(),
+          ellipse_[1].size(),  side_[0].size(),        side_[1].size(),  geometry_.size(),
+          far_support_.size(), interior_.size(),       polarity_.size(), sig_.size(),
+          masked_by_.size(),   claimed_by_cube_.size()};
 }
 
 void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edges, int width,

@@ -101,8 +101,13 @@ class CylinderStore {
   void set_polarity(CylinderId c, float v) { polarity_[c.value] = v; }
   void set_interior(CylinderId c, float v) { interior_[c.value] = v; }
   CylinderId masked_by(CylinderId c) const { return masked_by_[c.value]; }
-  bool masked(CylinderId c) const { return masked_by_[c.value].valid(); }
+  bool masked(CylinderId c) const {
+    return masked_by_[c.value].valid() || claimed_by_cube_[c.value] != CylinderId::kInvalid;
+  }
   void set_masked_by(CylinderId c, CylinderId by) { masked_by_[c.value] = by; }
+  // The cube whose place a cylinder on a cap candidate takes (ClaimByCylinders), or kInvalid.
+  uint32_t claimed_by_cube(CylinderId c) const { return claimed_by_cube_[c.value]; }
+  void set_claimed_by_cube(CylinderId c, uint32_t cube) { claimed_by_cube_[c.value] = cube; }
   // Convex hull of both caps (32 points each): the evaluator's outline.
   std::vector<Vec2> Outline(CylinderId c) const;
   std::vector<std::size_t> ColumnSizes() const;
@@ -113,6 +118,7 @@ class CylinderStore {
   std::array<std::vector<uint32_t>, 2> ellipse_, side_;
   std::vector<float> geometry_, far_support_, interior_, polarity_, sig_;
   std::vector<CylinderId> masked_by_;
+  std::vector<uint32_t> claimed_by_cube_;
 };
 
 class CylinderFormer {
@@ -130,6 +136,7 @@ class CylinderFormer {
   // again (a cylinder with the longer sides masks the shorter one).
   void OnCollinearity(const LineGrouper& g, CollinearityId c, std::vector<CylinderId>& out);
   const CylinderStore& cylinders() const { return store_; }
+  CylinderStore& mutable_cylinders() { return store_; }
 
  private:
   void Consider(const LineGrouper& g, EJunctionId j, std::vector<CylinderId>& out);

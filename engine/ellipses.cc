@@ -96,6 +96,7 @@ void EllipseStore::Clear() {
   score_.clear();
   rms_.clear();
   masked_by_.clear();
+  cap_only_.clear();
   arc_begin_.assign(1, 0);
   arcs_.clear();
 }
@@ -107,6 +108,7 @@ void EllipseStore::Reserve(std::size_t ellipses, std::size_t arcs) {
   score_.reserve(ellipses);
   rms_.reserve(ellipses);
   masked_by_.reserve(ellipses);
+  cap_only_.reserve(ellipses);
   arc_begin_.reserve(ellipses + 1);
   arcs_.reserve(arcs);
 }
@@ -120,6 +122,7 @@ EllipseId EllipseStore::Append(const Ellipse& e, float support, float coverage, 
   score_.push_back(score);
   rms_.push_back(rms);
   masked_by_.emplace_back();
+  cap_only_.push_back(0);
   arcs_.insert(arcs_.end(), arcs.begin(), arcs.end());
   arc_begin_.push_back(static_cast<uint32_t>(arcs_.size()));
   return id;
@@ -393,7 +396,9 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
       coverage.Mark(t0, g.span >= kTwoPi - 1e-3 ? kTwoPi : WrapPositive(t1 - t0));
     }
     const float covered = coverage.Fraction();
-    if (covered < std::min(options.min_coverage, options.min_partial)) continue;
+    const bool caps = options.cap_partial > 0;
+    const float least = std::min(options.min_coverage, options.min_partial);
+    if (covered < (caps ? std::min(least, options.cap_partial) : least)) continue;
     // Root mean square distance of the group's edgels from the ellipse.
     double sum2 = 0;
     uint32_t count = 0;
@@ -426,23 +431,30 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     const bool whole = support >= options.min_support && covered >= options.min_coverage;
     const bool partial = support >= options.min_partial && covered >= options.min_partial &&
                          static_cast<double>(supported) >= options.min_partial_supported_px;
-    if (!whole && !partial) continue;
+    const bool cap = caps && support >= options.cap_partial && covered >= options.cap_partial &&
+                     static_cast<double>(supported) >= options.cap_partial_supported_px;
+    if (!whole && !partial && !cap) continue;
+    const bool cap_only = !whole && !partial;
     const float score = static_cast<float>(supported) * support;
     candidates_.push_back({e, support, covered, score, rms,
                            static_cast<uint32_t>(candidate_arcs_.size()),
-                           static_cast<uint32_t>(group_.size())});
+                           static_cast<uint32_t>(group_.size()), cap_only});
     candidate_arcs_.insert(candidate_arcs_.end(), group_.begin(), group_.end());
-    for (const ArcId a : group_) explained_[a.value] = 1;
+    // A cap candidate explains no arc: the groups grown from its arcs are grown as before.
+    if (!cap_only) {
+      for (const ArcId a : group_) explained_[a.value] = 1;
+    }
   }
   summary_.candidates = static_cast<uint32_t>(candidates_.size());
 
   // Ranking and masking (reference 2.6, with the mask pointing at the better owner).
   rank_.resize(candidates_.size());
   for (uint32_t i = 0; i < rank_.size(); ++i) rank_[i] = i;
+  // Cap candidates after every reported ellipse, so that they mask none of them.
   std::sort(rank_.begin(), rank_.end(), [&](uint32_t l, uint32_t r) {
-    return candidates_[l].score != candidates_[r].score
-               ? candidates_[l].score > candidates_[r].score
-               : l < r;
+    const Candidate &cl = candidates_[l], &cr = candidates_[r];
+    if (cl.cap_only != cr.cap_only) return cr.cap_only;
+    return cl.score != cr.score ? cl.score > cr.score : l < r;
   });
   owner_.assign(n, EllipseId::kInvalid);
   for (const uint32_t c : rank_) {
@@ -450,6 +462,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     const std::span<const ArcId> group(candidate_arcs_.data() + cand.arc_begin, cand.arc_count);
     const EllipseId id =
         out.Append(cand.e, cand.support, cand.coverage, cand.score, cand.rms, group);
+    out.set_cap_only(id, cand.cap_only);
     EllipseId by;
     for (const ArcId a : group) {
       if (owner_[a.value] != EllipseId::kInvalid) {
@@ -473,7 +486,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
       out.set_masked_by(id, by);
       continue;
     }
-    ++summary_.ellipses;
+    ++(cand.cap_only ? summary_.caps : summary_.ellipses);
     for (const ArcId a : group) owner_[a.value] = id.value;
   }
 }

@@ -70,6 +70,15 @@ struct EllipseOptions {
   float min_support = 0.75f;
   float min_partial = 0.45f;
   float min_partial_supported_px = 100.0f;
+  // Cap candidates: an ellipse that fails the tests above but passes the partial test with
+  // these laxer bounds is kept for the cylinder formers alone -- not reported, not used by the
+  // cones or the cubes -- and masked after every reported one (so the reported ellipses are
+  // exactly those without it). A lying cylinder's near cap shows the outer rim (its
+  // silhouette, about 0.6 of it) and a faint inner rim; on a small drum that is 45 px of
+  // edge, below min_partial_supported_px. The ablation in docs/RESULTS.md ("Cylinders and
+  // cones") measured 0.35 and 60 px on all ellipses; 0 turns cap candidates off.
+  float cap_partial = 0.35f;
+  float cap_partial_supported_px = 40.0f;
   // Largest root mean square distance of the group's edgels from its ellipse, in units of the
   // frame's edgel noise (LowLevelSummary::edgel_noise_px), taken as at least min_noise_px.
   float max_rms_noise = 2.5f;
@@ -111,11 +120,17 @@ class EllipseStore {
   // Invalid when the ellipse is reported; else the better ellipse that masks it.
   EllipseId masked_by(EllipseId e) const { return masked_by_[e.value]; }
   void set_masked_by(EllipseId e, EllipseId by) { masked_by_[e.value] = by; }
+  // A cap candidate (EllipseOptions::cap_partial): for the cylinder formers only.
+  bool cap_only(EllipseId e) const { return cap_only_[e.value] != 0; }
+  void set_cap_only(EllipseId e, bool c) { cap_only_[e.value] = c ? 1 : 0; }
+  // Unmasked and no cap candidate: an ellipse we report.
+  bool reported(EllipseId e) const { return !masked_by(e).valid() && !cap_only(e); }
 
  private:
   std::vector<Ellipse> ellipse_;
   std::vector<float> support_, coverage_, score_, rms_;
   std::vector<EllipseId> masked_by_;
+  std::vector<uint8_t> cap_only_;
   std::vector<uint32_t> arc_begin_{0};
   std::vector<ArcId> arcs_;
 };
@@ -124,7 +139,8 @@ struct EllipseSummary {
   uint32_t arc_junctions = 0;
   uint32_t groups = 0;      // distinct groups grown (one per seed arc not yet explained)
   uint32_t candidates = 0;  // fitted and validated ellipses before masking
-  uint32_t ellipses = 0;    // unmasked
+  uint32_t ellipses = 0;    // reported (unmasked, no cap candidates)
+  uint32_t caps = 0;        // unmasked cap candidates
   float noise_px = 0;       // the edgel noise used (see EllipseOptions::max_rms_noise)
 };
 
@@ -155,6 +171,7 @@ class EllipseFinder {
     Ellipse e;
     float support, coverage, score, rms;
     uint32_t arc_begin, arc_count;
+    bool cap_only;
   };
   std::vector<Candidate> candidates_;
   std::vector<ArcId> candidate_arcs_;

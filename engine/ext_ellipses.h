@@ -170,6 +170,13 @@ inline double BoxIoU(const Box& a, const Box& b) {
   const double inter = w * h;
   return inter / (a.Area() + b.Area() - inter);
 }
+// The share of a's area that lies in b.
+inline double BoxInside(const Box& a, const Box& b) {
+  const double w = std::min(a.x1, b.x1) - std::max(a.x0, b.x0);
+  const double h = std::min(a.y1, b.y1) - std::max(a.y0, b.y0);
+  if (w <= 0 || h <= 0 || a.Area() <= 0) return 0;
+  return w * h / a.Area();
+}
 
 // Masking by overlap, exact and redone over the whole store (cylinders and cones): in order
 // of significance (ties: the older first), each hypothesis is masked by the first unmasked

@@ -45,6 +45,7 @@ void GestaltTree::Reserve(const GestaltCapacity& c) {
   cylinders_.Reserve(c.cylinders, c.cylinder_keys);
   cones_.Reserve(c.cones);
   new_cylinders_.reserve(c.cylinders);
+  weak_cylinders_.reserve(c.cylinders);
   new_cones_.reserve(c.cones);
 }
 
@@ -121,11 +122,28 @@ const LineGroupingSummary& GestaltTree::Run(const Budget& budget, const GestaltO
     }
     observer({type, e.id});
   };
+  // Claims across classes are made after growth; during it no cylinder is claimed, so that
+  // the cylinders' own masking does not depend on an earlier Run's claims.
+  CylinderStore& cylinders = cylinders_.mutable_cylinders();
+  for (uint32_t k = 0; k < cylinders.Size(); ++k) {
+    cylinders.set_claimed_by_cube(CylinderId(k), CylinderId::kInvalid);
+  }
   const LineGroupingSummary& s = grouper_.Run(budget, chain);
   // Line-ownership masking of the closures found so far (reference 5).
   closures_.mutable_closures().Mask(grouper_.lines().Size());
-  // Across classes: the weakest cubes on a cylinder's place are that cylinder.
-  ClaimByCylinders(cubes_.mutable_cubes(), cylinders(), cubes_.options().cylinder_overlap);
+  // Across classes: the weakest cubes on a cylinder's place are that cylinder, and a cylinder
+  // on a cap candidate on a cube's place is that cube.
+  weak_cylinders_.resize(cylinders.Size());
+  for (uint32_t k = 0; k < cylinders.Size(); ++k) {
+    bool weak = false;
+    for (int cap = 0; cap < 2; ++cap) {
+      const uint32_t e = cylinders.ellipse(CylinderId(k), cap);
+      weak = weak || (e != CylinderId::kInvalid && grouper_.ellipse_cap_only(e));
+    }
+    weak_cylinders_[k] = weak ? 1 : 0;
+  }
+  ClaimByCylinders(cubes_.mutable_cubes(), cylinders, weak_cylinders_,
+                   cubes_.options().cylinder_overlap);
   return s;
 }
 

@@ -169,6 +169,7 @@ class GestaltTree {
   std::vector<FlapId> new_flaps_;
   std::vector<CubeId> new_cubes_;
   std::vector<CylinderId> new_cylinders_;
+  std::vector<uint8_t> weak_cylinders_;  // per cylinder: stands on a cap candidate
   std::vector<ConeId> new_cones_;
 };
 

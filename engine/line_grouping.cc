@@ -119,13 +119,20 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   ellipses_.clear();
   ellipse_ids_.clear();
   ellipse_scores_.clear();
+  ellipse_cap_only_.clear();
+  reported_ellipses_ = 0;
   if (ellipses != nullptr) {
+    // The store ranks every reported ellipse before the cap candidates, so the first
+    // reported_ellipses_ registered ones are the reported ones, in the order of the JSON.
     for (uint32_t k = 0; k < ellipses->Size(); ++k) {
       const EllipseId id(k);
       if (ellipses->masked_by(id).valid()) continue;
+      GESTALT_CHECK(ellipses->cap_only(id) || reported_ellipses_ == ellipses_.size());
       ellipses_.push_back(ellipses->ellipse(id));
       ellipse_ids_.push_back(id);
       ellipse_scores_.push_back(ellipses->score(id));
+      ellipse_cap_only_.push_back(ellipses->cap_only(id) ? 1 : 0);
+      if (!ellipses->cap_only(id)) ++reported_ellipses_;
     }
   }
   const auto n_ell = static_cast<uint32_t>(ellipses_.size());
@@ -228,6 +235,7 @@ void LineGrouper::Reserve(const LineGroupingCapacity& c) {
   ellipses_.reserve(c.ellipses);
   ellipse_ids_.reserve(c.ellipses);
   ellipse_scores_.reserve(c.ellipses);
+  ellipse_cap_only_.reserve(c.ellipses);
   ellipse_rank_.reserve(c.ellipses);
   ellipse_growing_.reserve(c.ellipses);
   ejct_.Reserve(c.e_junctions, n, c.ellipses);

@@ -175,6 +175,10 @@ class LineGrouper {
   const Ellipse& ellipse(uint32_t e) const { return ellipses_[e]; }
   EllipseId ellipse_id(uint32_t e) const { return ellipse_ids_[e]; }
   float ellipse_score(uint32_t e) const { return ellipse_scores_[e]; }
+  // A cap candidate (EllipseOptions::cap_partial): for the cylinder formers only. The
+  // reported ellipses come first: 0 .. reported_ellipse_count() - 1.
+  bool ellipse_cap_only(uint32_t e) const { return ellipse_cap_only_[e] != 0; }
+  uint32_t reported_ellipse_count() const { return reported_ellipses_; }
   // The piece of an original line at its end (0 = START: the original itself; 1 = END: the
   // last piece of its split chain).
   uint32_t PieceAt(uint32_t original, int end) const;
@@ -245,6 +249,8 @@ class LineGrouper {
   std::vector<Ellipse> ellipses_;
   std::vector<EllipseId> ellipse_ids_;
   std::vector<float> ellipse_scores_;
+  std::vector<uint8_t> ellipse_cap_only_;
+  uint32_t reported_ellipses_ = 0;
   uint32_t ellipse_base_ = 0;           // search-line id of ellipse 0's first search line
   std::vector<uint32_t> ellipse_rank_;  // registered ellipses; the first active_ellipses_ grow
   uint32_t active_ellipses_ = 0;

@@ -51,10 +51,10 @@ std::vector<CubeId> DetectedCubes(const CubeStore& cubes) {
 }
 
 std::vector<EllipseId> DetectedEllipses(const EllipseStore& ellipses) {
-  // The store is ranked already; masked ones are left out.
+  // The store is ranked already; masked ones and cap candidates are left out.
   std::vector<EllipseId> ids;
   for (uint32_t i = 0; i < ellipses.Size(); ++i) {
-    if (!ellipses.masked_by(EllipseId(i)).valid()) ids.push_back(EllipseId(i));
+    if (ellipses.reported(EllipseId(i))) ids.push_back(EllipseId(i));
   }
   return ids;
 }

@@ -141,6 +141,12 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.min_partial_supported_px = static_cast<float>(v);
      }},
+    {"ellipses.cap_partial",
+     [](StreamOptions& o, double v) { o.low_level.ellipses.cap_partial = static_cast<float>(v); }},
+    {"ellipses.cap_partial_supported_px",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.cap_partial_supported_px = static_cast<float>(v);
+     }},
     {"ellipses.support_max_angle",
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.support_max_angle = static_cast<float>(v);

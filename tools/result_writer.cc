@@ -295,7 +295,10 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"interior_edges", Round2(cyl.interior(id))},
                   {"polarity", Round2(cyl.polarity(id))},
                   {"sig", cyl.sig(id)},
-                  {"masked_by", MaskedJson(cyl.masked_by(id))}});
+                  {"masked_by", MaskedJson(cyl.masked_by(id))},
+                  {"claimed_by_cube", cyl.claimed_by_cube(id) != CylinderId::kInvalid
+                                          ? nlohmann::json(cyl.claimed_by_cube(id))
+                                          : nlohmann::json()}});
   }
   const ConeStore& cones = tree.cones();
   nlohmann::json cn = nlohmann::json::array();
@@ -482,15 +485,20 @@ void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts) {
     arcs.push_back({Round2(g.cx), Round2(g.cy), Round2(g.r), Round2(g.start_angle * kDegrees),
                     Round2(g.span * kDegrees)});
   }
+  // The reported ellipses, then the cap candidates: the grouper registers them in this order,
+  // so an ellipse index i of the cylinders and E-junctions is ellipses[i], or
+  // cap_ellipses[i - ellipses.size()].
   nlohmann::json ellipses = nlohmann::json::array();
+  nlohmann::json caps = nlohmann::json::array();
   const EllipseStore& es = low_level.ellipses();
   for (uint32_t i = 0; i < es.Size(); ++i) {
     const EllipseId id(i);
     if (es.masked_by(id).valid()) continue;
-    ellipses.push_back(EllipseJson(es.ellipse(id)));
+    (es.cap_only(id) ? caps : ellipses).push_back(EllipseJson(es.ellipse(id)));
   }
   gestalts["arcs"] = std::move(arcs);
   gestalts["ellipses"] = std::move(ellipses);
+  gestalts["cap_ellipses"] = std::move(caps);
 }
 
 Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const OverlayLayers& layers,
@@ -577,7 +585,7 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
     const EllipseStore& es = low_level->ellipses();
     int ellipses = 0;
     for (uint32_t i = 0; i < es.Size(); ++i) {
-      if (es.masked_by(EllipseId(i)).valid()) continue;
+      if (!es.reported(EllipseId(i))) continue;
       DrawEllipse(shapes, es.ellipse(EllipseId(i)), cv::Scalar(255, 0, 255), 2);
       ++ellipses;
     }

@@ -115,7 +115,7 @@ class GestaltEllipseDetector final : public EllipseDetector {
     const EllipseStore& store = frame_.ellipses();
     for (uint32_t i = 0; i < store.Size(); ++i) {
       const EllipseId id(i);
-      if (store.masked_by(id).valid()) continue;
+      if (!store.reported(id)) continue;
       const Ellipse& e = store.ellipse(id);
       out.push_back({e.cx, e.cy, e.a, e.b, e.angle * 180.0 / std::numbers::pi});
     }
@@ -128,7 +128,7 @@ class GestaltEllipseDetector final : public EllipseDetector {
     const EllipseStore& store = frame_.ellipses();
     for (uint32_t i = 0; i < store.Size(); ++i) {
       const EllipseId id(i);
-      if (store.masked_by(id).valid()) continue;
+      if (!store.reported(id)) continue;
       details.push_back({store.support(id), store.coverage(id), store.score(id),
                          store.arcs(id).size(), store.rms(id)});
     }

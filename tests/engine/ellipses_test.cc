@@ -148,7 +148,7 @@ std::vector<Ellipse> Unmasked(const LowLevelFrame& frame) {
   std::vector<Ellipse> out;
   const EllipseStore& es = frame.ellipses();
   for (uint32_t i = 0; i < es.Size(); ++i) {
-    if (!es.masked_by(EllipseId(i)).valid()) out.push_back(es.ellipse(EllipseId(i)));
+    if (es.reported(EllipseId(i))) out.push_back(es.ellipse(EllipseId(i)));
   }
   return out;
 }

@@ -291,7 +291,7 @@ TEST(GestaltTree, CylindersClaimTheWeakestCubesOnTheirPlace) {
                      Ellipse{cx, box.y1 - 8, w, 8, 0}, 0, none, 0, 1, 0.1f, 1.0f, 100.0f);
   }
   for (const CubeId c : {on, strong, away}) EXPECT_FALSE(cubes.masked(c));
-  ClaimByCylinders(cubes, cylinders, CubeOptions{}.cylinder_overlap);
+  ClaimByCylinders(cubes, cylinders, {}, CubeOptions{}.cylinder_overlap);
   EXPECT_TRUE(cubes.masked(on));
   EXPECT_EQ(cubes.claimed_by(on), 0u);
   EXPECT_FALSE(cubes.masked(strong));
