@@ -3,8 +3,9 @@
 cone (visible_fraction >= 0.5) of a rendered set, is it detected (a shape of its class at
 IoU >= 0.5, as shared/eval/evaluate.py matches), and did the ellipse stage find one of its caps
 (an unmasked ellipse in gestalts.ellipses near a GT cap: centre within max(2, 0.3 b + 0.1 a) px,
-a within 25 %, b within 40 % + 1 px)? Cylinders and cones are found through their caps, so
-the second column bounds the first for the ellipse-based ways.
+a within 25 %, b within 40 % + 1 px)? Or, failing that, one of the cap candidates in
+gestalts.cap_ellipses (laxer ellipses that only the cylinder formers use)? Cylinders and cones
+are found through their caps, so these columns bound the first for the ellipse-based ways.
 
 Usage: python3 bench/curved_misses.py --gt GT_DIR RESULTS_DIR
   GT_DIR       e.g. ../shared/data/synth/playground-seq
@@ -42,6 +43,7 @@ def main():
             continue
         res = json.load(open(res_path))
         ellipses = res.get("gestalts", {}).get("ellipses", [])
+        caps = res.get("gestalts", {}).get("cap_ellipses", [])
         for o in gt["objects"]:
             if o["type"] not in ("cylinder", "cone") or o["visible_fraction"] < 0.5:
                 continue
@@ -49,30 +51,35 @@ def main():
             dets = [s for s in res["shapes"] if s["type"] == o["type"]]
             best = max([ev.iou(ev.convex_hull([tuple(p) for p in d["outline"]]), truth)
                         for d in dets] + [0.0])
-            cap = False
-            for g in o.get("ellipses") or []:
-                if g is None:
-                    continue
-                cx, cy, a, b, _ = g
-                cap = cap or any(
-                    math.hypot(e[0] - cx, e[1] - cy) < max(2, 0.3 * b + 0.1 * a)
-                    and abs(e[2] - a) < 0.25 * a and abs(e[3] - b) < 0.4 * b + 1
-                    for e in ellipses)
+            def near(found):
+                for g in o.get("ellipses") or []:
+                    if g is None:
+                        continue
+                    cx, cy, a, b, _ = g
+                    if any(math.hypot(e[0] - cx, e[1] - cy) < max(2, 0.3 * b + 0.1 * a)
+                           and abs(e[2] - a) < 0.25 * a and abs(e[3] - b) < 0.4 * b + 1
+                           for e in found):
+                        return True
+                return False
+            cap = near(ellipses)
+            candidate = not cap and near(caps)
             key = (o["id"], o["type"], o.get("subtype", ""))
             rows[key]["views"] += 1
             rows[key]["detected"] += best >= 0.5
             rows[key]["cap found"] += cap
-            rows[key]["detected, no cap"] += best >= 0.5 and not cap
-    print("| object | type | views | detected | a cap found | detected without a cap |")
-    print("|---:|---|---:|---:|---:|---:|")
+            rows[key]["candidate"] += candidate
+            rows[key]["detected, no cap"] += best >= 0.5 and not cap and not candidate
+    print("| object | type | views | detected | a cap found | else a cap candidate | "
+          "detected without either |")
+    print("|---:|---|---:|---:|---:|---:|---:|")
     totals = collections.defaultdict(collections.Counter)
     for (oid, typ, sub), c in sorted(rows.items()):
         print(f"| {oid} | {typ} {sub} | {c['views']} | {c['detected']} | {c['cap found']} | "
-              f"{c['detected, no cap']} |")
+              f"{c['candidate']} | {c['detected, no cap']} |")
         totals[f"{typ} {sub}"].update(c)
     for name, c in sorted(totals.items()):
         print(f"| all | {name} | {c['views']} | {c['detected']} | {c['cap found']} | "
-              f"{c['detected, no cap']} |")
+              f"{c['candidate']} | {c['detected, no cap']} |")
     return 0
 
 

@@ -151,11 +151,13 @@ void ClaimByCylinders(CubeStore& cubes, CylinderStore& cylinders, std::span<cons
     const CylinderId c(k);
     if (!is_weak(k) || cylinders.masked(c)) continue;
     const Box cb = cylinder_box(c);
+    double best = overlap;  // the cube that holds most of it, at least `overlap`
     for (uint32_t i = 0; i < cubes.Size(); ++i) {
       if (cubes.masked(CubeId(i))) continue;
-      if (BoxInside(cb, cube_box(CubeId(i))) >= overlap) {
+      const double inside = BoxInside(cb, cube_box(CubeId(i)));
+      if (inside >= best) {
+        best = inside;
         cylinders.set_claimed_by_cube(c, i);
-        break;
       }
     }
   }

@@ -190,8 +190,8 @@ class CubeStore {
 // overlaps an unmasked cylinder's by `overlap` (IoU) or more is claimed by it (masked) --
 // unless that cylinder stands on a cap candidate (weak[k] != 0; an empty span: none does).
 // Then every unmasked cylinder on a cap candidate whose box lies in a still unmasked cube's
-// box by `overlap` of its area or more is claimed by that cube: a partial ellipse on a box's
-// outline is likelier a box's corner than a cap.
+// box by `overlap` of its area or more is claimed by that cube (the one holding most of it): a
+// partial ellipse on a box's outline is likelier a box's corner than a cap.
 void ClaimByCylinders(CubeStore& cubes, CylinderStore& cylinders, std::span<const uint8_t> weak,
                       double overlap);
 

@@ -333,6 +333,41 @@ INSTANTIATE_TEST_SUITE_P(
                       Occlusion{"BottomHalfDark", {0, kCy + 5, 640, 480}, 10}),
     [](const ::testing::TestParamInfo<Occlusion>& p) { return p.param.name; });
 
+// A small disc with the left part of its outline hidden: the visible 0.55 of the rim is 47 px
+// of edge, below the partial test's 100 px, so it is no reported ellipse -- but it is a cap
+// candidate (EllipseOptions::cap_partial), as a small drum's near cap is for the cylinders.
+TEST(RunLowLevelSerial, SmallHalfHiddenDiscIsACapCandidateOnly) {
+  const Ellipse nominal{kCx, kCy, 15, 12, 20 * kDegree};
+  const Ellipse drawn = DrawnBoundaries(nominal, kFilled).at(0);
+  cv::Mat image = testing::FlatImage(kVga, kBackground);
+  DrawEllipse(image, nominal, kForeground, kFilled);
+  testing::FillPolygon(image, {{0, 0}, {kCx - 2, 0}, {kCx - 2, 480}, {0, 480}}, 120);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 1.0);
+  const auto caps = [](const LowLevelFrame& frame) {
+    std::vector<Ellipse> out;
+    const EllipseStore& es = frame.ellipses();
+    for (uint32_t i = 0; i < es.Size(); ++i) {
+      const EllipseId id(i);
+      if (!es.masked_by(id).valid() && es.cap_only(id)) out.push_back(es.ellipse(id));
+    }
+    return out;
+  };
+  const LowLevelFrame frame = Detect(image);
+  SCOPED_TRACE("drawn boundary " + Str(drawn) + "; reported " + Describe(Unmasked(frame)) +
+               "; caps " + Describe(caps(frame)));
+  // A small, nearly round ellipse seen over half its rim: the axis direction is loose.
+  constexpr Tolerance kCapTolerance{2.0, 2.0, 10 * kDegree};
+  EXPECT_EQ(CountMatches(Unmasked(frame), drawn, kCapTolerance), 0);
+  EXPECT_EQ(CountMatches(caps(frame), drawn, kCapTolerance), 1);
+  // Off, there is no cap candidate, and the reported ellipses are the same.
+  LowLevelOptions off;
+  off.ellipses.cap_partial = 0;
+  LowLevelFrame without;
+  RunLowLevelSerial(ViewOfMat(image), off, without);
+  EXPECT_TRUE(caps(without).empty());
+  EXPECT_EQ(Describe(Unmasked(without)), Describe(Unmasked(frame)));
+}
+
 TEST(RunLowLevelSerial, CircleIsFound) {
   const Ellipse nominal{300.7, 210.2, 50, 50, 0};
   const Ellipse drawn = DrawnBoundaries(nominal, kFilled).at(0);

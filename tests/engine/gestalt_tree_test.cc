@@ -275,7 +275,12 @@ TEST(GestaltTree, CylindersClaimTheWeakestCubesOnTheirPlace) {
   CubeStore cubes;
   CylinderStore cylinders;
   const uint32_t none = CubeId::kInvalid;
-  const auto geo = [](Vec2 c) { return Layout(StandardCube(c, 0.5)); };
+  const auto geo = [](Vec2 c) {
+    const DrawnCube k = StandardCube(c, 0.5);
+    CubeGeometry g = Layout(k);
+    g.v[7] = k.c + k.e[0] + k.e[1] + k.e[2];  // the hidden vertex
+    return g;
+  };
   const CubeId on = cubes.Append(CubeKind::kTwoFaces, geo({300, 200}), {0, none, none}, none, 0.0,
                                  1.0, 300.0, true);
   const CubeId strong =
@@ -296,6 +301,19 @@ TEST(GestaltTree, CylindersClaimTheWeakestCubesOnTheirPlace) {
   EXPECT_EQ(cubes.claimed_by(on), 0u);
   EXPECT_FALSE(cubes.masked(strong));
   EXPECT_FALSE(cubes.masked(away));
+  for (uint32_t k = 0; k < cylinders.Size(); ++k) EXPECT_FALSE(cylinders.masked(CylinderId(k)));
+  // The same cylinders on cap candidates: they claim no cube, and the cubes on their place
+  // claim them instead.
+  const std::vector<uint8_t> weak = {1, 1};
+  ClaimByCylinders(cubes, cylinders, weak, CubeOptions{}.cylinder_overlap);
+  for (const CubeId c : {on, strong, away}) EXPECT_FALSE(cubes.masked(c));
+  EXPECT_EQ(cylinders.claimed_by_cube(CylinderId(0)), on.value);
+  EXPECT_EQ(cylinders.claimed_by_cube(CylinderId(1)), strong.value);
+  EXPECT_TRUE(cylinders.masked(CylinderId(0)));
+  // Redone from scratch: strong again, the claims are as at first.
+  ClaimByCylinders(cubes, cylinders, {}, CubeOptions{}.cylinder_overlap);
+  EXPECT_TRUE(cubes.masked(on));
+  EXPECT_FALSE(cylinders.masked(CylinderId(0)));
   ExpectColumnsInSync(cubes);
 }
 
