@@ -86,7 +86,7 @@ struct GestaltCounts {
 // (GestaltTree::Used()); the largest counts are in the comments. 35000 cycles and a 20 ms
 // budget reach at most half of each default; a 350 ms budget (about 180000 cycles) goes up to
 // 30 % past the junction, link and overflow defaults on clutter, where a few frames (4 of 100
-// in one run) then grow a store once. Reserved, they take 5.4 MB of heap per tree (closure
+// in one run) then grow a store once. Reserved, they take 6.5 MB of heap per tree (closure
 // steps 1.3 MB, the per-line stores 2.0 MB), which becomes resident only as frames fill it:
 // the peak RSS of a 20 ms stream rose by under 1 MB. Fixed, not scaled by the image size:
 // lines and hypotheses follow a scene's clutter more than its pixel count (set them for larger
@@ -98,7 +98,7 @@ struct GestaltCapacity {
       .collinearities = 12000,  // 5785
       .l_junctions = 17000,     // 8371
       .t_junctions = 750,       // 356
-      .e_junctions = 256,
+      .e_junctions = 768,       // 332 (clutter, with cap candidates)
       .apexes = 1024,
       .ellipses = 64,
       .line_end_links = 42000,  // 20840
@@ -116,8 +116,8 @@ struct GestaltCapacity {
   uint32_t cubes = 500;             // 231
   uint32_t cube_keys = 320;         // 151: three-flap cubes tested for duplicates
   uint32_t cube_candidates = 1200;  // 570: flap corners waiting for a closing L-junction
-  uint32_t cylinders = 128;
-  uint32_t cylinder_keys = 4096;  // pairs of E-junctions and chain ends tried (way 2)
+  uint32_t cylinders = 1024;        // 414 (clutter, with cap candidates)
+  uint32_t cylinder_keys = 24000;   // 10606: pairs of E-junctions and chain ends tried (way 2)
   uint32_t cones = 256;
 };
 
