@@ -320,6 +320,69 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     return false;
   };
 
+  // Validation of group `group` with ellipse e (reference 2.6 and the tests above).
+  struct Verdict {
+    float covered = 0, rms = 0, support = 0;
+    int supported = 0;
+    bool whole = false, partial = false;
+  };
+  const bool caps = options.cap_partial > 0;
+  const auto validate = [&](const Ellipse& e, std::span<const ArcId> group, Verdict& v) {
+    if (e.b < options.min_semi_minor_px || e.b < options.min_axis_ratio * e.a) return false;
+    // Ramanujan's first approximation of the perimeter (reference 2.6 uses the coarser
+    // pi (1.5 (a + b) - sqrt(a b))).
+    const double perimeter =
+        std::numbers::pi * (3.0 * (e.a + e.b) - std::sqrt((3.0 * e.a + e.b) * (e.a + 3.0 * e.b)));
+    if (perimeter < options.min_perimeter_px) return false;
+    const EllipseFrame f(e);
+    Coverage coverage;
+    for (const ArcId a : group) {
+      const ArcGeometry& g = arcs.geometry(a);
+      const double t0 = f.Param(g.sx, g.sy), t1 = f.Param(g.ex, g.ey);
+      coverage.Mark(t0, g.span >= kTwoPi - 1e-3 ? kTwoPi : WrapPositive(t1 - t0));
+    }
+    const float covered = coverage.Fraction();
+    const float least = std::min(options.min_coverage, options.min_partial);
+    if (covered < (caps ? std::min(least, options.cap_partial) : least)) return false;
+    // Root mean square distance of the group's edgels from the ellipse.
+    double sum2 = 0;
+    uint32_t count = 0;
+    for (const ArcId a : group) {
+      for (uint32_t i = arcs.first_edgel(a); i <= arcs.last_edgel(a); ++i) {
+        const double d = f.Distance(xs[i], ys[i]);
+        sum2 += d * d;
+      }
+      count += arcs.edgel_count(a);
+    }
+    const float rms = static_cast<float>(std::sqrt(sum2 / std::max(1u, count)));
+    if (rms > max_rms) return false;
+    // Support: the perimeter sampled about every pixel of arc length.
+    int samples = 0, supported = 0;
+    for (double t = 0; t < kTwoPi;) {
+      const double ct = std::cos(t), st = std::sin(t);
+      const double x = e.cx + e.a * ct * f.c - e.b * st * f.s;
+      const double y = e.cy + e.a * ct * f.s + e.b * st * f.c;
+      const double lx = ct / e.a, ly = st / e.b;  // normal in the ellipse's frame
+      double nx = lx * f.c - ly * f.s, ny = lx * f.s + ly * f.c;
+      const double norm = std::hypot(nx, ny);
+      nx /= norm;
+      ny /= norm;
+      ++samples;
+      supported += is_supported(x, y, nx, ny) ? 1 : 0;
+      t += 1.0 / std::hypot(e.a * st, e.b * ct);
+    }
+    const float support =
+        samples > 0 ? static_cast<float>(supported) / static_cast<float>(samples) : 0.0f;
+    const bool whole = support >= options.min_support && covered >= options.min_coverage;
+    const bool partial = support >= options.min_partial && covered >= options.min_partial &&
+                         static_cast<double>(supported) >= options.min_partial_supported_px;
+    const bool cap = caps && support >= options.cap_partial && covered >= options.cap_partial &&
+                     static_cast<double>(supported) >= options.cap_partial_supported_px;
+    if (!whole && !partial && !cap) return false;
+    v = {covered, rms, support, supported, whole, partial};
+    return true;
+  };
+
   for (const uint32_t seed : order_) {
     if (explained_[seed]) continue;
     ++summary_.groups;
@@ -329,6 +392,8 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     ConicMoments moments = arcs.moments(ArcId(seed));
     Ellipse current{};
     bool have_fit = fit(moments, current) && arc_on(ArcId(seed), EllipseFrame(current));
+    const bool seed_ok = have_fit;
+    const Ellipse seed_fit = current;
     bool closed = false;
     while (!closed && group_.size() < static_cast<std::size_t>(options.max_group_arcs)) {
       // Candidates from both ends, best link first.
@@ -379,62 +444,23 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
       if (!grown) break;
     }
     if (!have_fit) continue;
-
-    // Validation.
+    Verdict v;
+    bool fallback = false;
+    if (!validate(current, group_, v)) {
+      // Greedy growth can take in an arc of a neighbouring curve that still passes the group
+      // tolerance but spoils the fit (a drum's near cap and its far rim): the seed arc alone
+      // then is tried as a cap candidate (never reported, so the reported ellipses stay as
+      // the reference's growth makes them).
+      if (!caps || group_.size() < 2 || !seed_ok) continue;
+      group_.assign(1, ArcId(seed));
+      current = seed_fit;
+      if (!validate(current, group_, v)) continue;
+      fallback = true;
+    }
     const Ellipse& e = current;
-    if (e.b < options.min_semi_minor_px || e.b < options.min_axis_ratio * e.a) continue;
-    // Ramanujan's first approximation of the perimeter (reference 2.6 uses the coarser
-    // pi (1.5 (a + b) - sqrt(a b))).
-    const double perimeter =
-        std::numbers::pi * (3.0 * (e.a + e.b) - std::sqrt((3.0 * e.a + e.b) * (e.a + 3.0 * e.b)));
-    if (perimeter < options.min_perimeter_px) continue;
-    const EllipseFrame f(e);
-    Coverage coverage;
-    for (const ArcId a : group_) {
-      const ArcGeometry& g = arcs.geometry(a);
-      const double t0 = f.Param(g.sx, g.sy), t1 = f.Param(g.ex, g.ey);
-      coverage.Mark(t0, g.span >= kTwoPi - 1e-3 ? kTwoPi : WrapPositive(t1 - t0));
-    }
-    const float covered = coverage.Fraction();
-    const bool caps = options.cap_partial > 0;
-    const float least = std::min(options.min_coverage, options.min_partial);
-    if (covered < (caps ? std::min(least, options.cap_partial) : least)) continue;
-    // Root mean square distance of the group's edgels from the ellipse.
-    double sum2 = 0;
-    uint32_t count = 0;
-    for (const ArcId a : group_) {
-      for (uint32_t i = arcs.first_edgel(a); i <= arcs.last_edgel(a); ++i) {
-        const double d = f.Distance(xs[i], ys[i]);
-        sum2 += d * d;
-      }
-      count += arcs.edgel_count(a);
-    }
-    const float rms = static_cast<float>(std::sqrt(sum2 / std::max(1u, count)));
-    if (rms > max_rms) continue;
-    // Support: the perimeter sampled about every pixel of arc length.
-    int samples = 0, supported = 0;
-    for (double t = 0; t < kTwoPi;) {
-      const double ct = std::cos(t), st = std::sin(t);
-      const double x = e.cx + e.a * ct * f.c - e.b * st * f.s;
-      const double y = e.cy + e.a * ct * f.s + e.b * st * f.c;
-      const double lx = ct / e.a, ly = st / e.b;  // normal in the ellipse's frame
-      double nx = lx * f.c - ly * f.s, ny = lx * f.s + ly * f.c;
-      const double norm = std::hypot(nx, ny);
-      nx /= norm;
-      ny /= norm;
-      ++samples;
-      supported += is_supported(x, y, nx, ny) ? 1 : 0;
-      t += 1.0 / std::hypot(e.a * st, e.b * ct);
-    }
-    const float support =
-        samples > 0 ? static_cast<float>(supported) / static_cast<float>(samples) : 0.0f;
-    const bool whole = support >= options.min_support && covered >= options.min_coverage;
-    const bool partial = support >= options.min_partial && covered >= options.min_partial &&
-                         static_cast<double>(supported) >= options.min_partial_supported_px;
-    const bool cap = caps && support >= options.cap_partial && covered >= options.cap_partial &&
-                     static_cast<double>(supported) >= options.cap_partial_supported_px;
-    if (!whole && !partial && !cap) continue;
-    const bool cap_only = !whole && !partial;
+    const float support = v.support, covered = v.covered, rms = v.rms;
+    const int supported = v.supported;
+    const bool cap_only = fallback || (!v.whole && !v.partial);
     const float score = static_cast<float>(supported) * support;
     candidates_.push_back({e, support, covered, score, rms,
                            static_cast<uint32_t>(candidate_arcs_.size()),
