@@ -14,7 +14,9 @@
 // - support is measured on the edge map, not only on the group's own arcs: the fraction of the
 //   perimeter, sampled every pixel, with an edge pixel within support_tolerance_px whose
 //   gradient is normal to the ellipse;
-// - an ellipse is masked by a better one that shares an arc or that is nearly the same ellipse.
+// - an ellipse is masked by a better one that shares an arc or that is nearly the same ellipse;
+// - beside the reported ellipses, laxer cap candidates for the cylinder formers alone (see
+//   EllipseOptions::cap_partial).
 #pragma once
 
 #include <cstdint>
@@ -76,7 +78,9 @@ struct EllipseOptions {
   // exactly those without it). A lying cylinder's near cap shows the outer rim (its
   // silhouette, about 0.6 of it) and a faint inner rim; on a small drum that is 45 px of
   // edge, below min_partial_supported_px. The ablation in docs/RESULTS.md ("Cylinders and
-  // cones") measured 0.35 and 60 px on all ellipses; 0 turns cap candidates off.
+  // cones") measured 0.35 and 60 px on all ellipses; 0 turns cap candidates off. When the
+  // grown group fails every test, its seed arc alone is tried as a cap candidate: greedy
+  // growth may take in a neighbouring rim that passes group_tolerance_px but spoils the fit.
   float cap_partial = 0.35f;
   float cap_partial_supported_px = 40.0f;
   // Largest root mean square distance of the group's edgels from its ellipse, in units of the
