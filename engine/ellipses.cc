@@ -451,7 +451,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
       // tolerance but spoils the fit (a drum's near cap and its far rim): the seed arc alone
       // then is tried as a cap candidate (never reported, so the reported ellipses stay as
       // the reference's growth makes them).
-      if (!caps || group_.size() < 2 || !seed_ok) continue;
+      if (!caps || !options.cap_seed_retry || group_.size() < 2 || !seed_ok) continue;
       group_.assign(1, ArcId(seed));
       current = seed_fit;
       if (!validate(current, group_, v)) continue;

@@ -83,6 +83,7 @@ struct EllipseOptions {
   // growth may take in a neighbouring rim that passes group_tolerance_px but spoils the fit.
   float cap_partial = 0.35f;
   float cap_partial_supported_px = 40.0f;
+  bool cap_seed_retry = true;  // the seed-arc retry above (35000 cycles: 196 -> 199 cylinders)
   // Largest root mean square distance of the group's edgels from its ellipse, in units of the
   // frame's edgel noise (LowLevelSummary::edgel_noise_px), taken as at least min_noise_px.
   float max_rms_noise = 2.5f;

@@ -147,6 +147,8 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.cap_partial_supported_px = static_cast<float>(v);
      }},
+    {"ellipses.cap_seed_retry",
+     [](StreamOptions& o, double v) { o.low_level.ellipses.cap_seed_retry = v != 0; }},
     {"ellipses.support_max_angle",
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.support_max_angle = static_cast<float>(v);

@@ -368,6 +368,54 @@ TEST(RunLowLevelSerial, SmallHalfHiddenDiscIsACapCandidateOnly) {
   EXPECT_EQ(Describe(Unmasked(without)), Describe(Unmasked(frame)));
 }
 
+// A short lying drum, as the rendered scenes show one: a dark body between a far cap (hidden
+// but for its outer rim) and a lighter near cap a few pixels on. Greedy growth from one cap's
+// rim takes in the other's beside it and the pair fails the fit test; the seed rim alone is
+// then a cap candidate (EllipseOptions::cap_seed_retry). Here it is the far cap's.
+TEST(RunLowLevelSerial, DrumNearCapIsACapCandidateThroughTheSeedArc) {
+  const Ellipse near_cap{kCx, kCy, 13, 10.5, 110 * kDegree};
+  const Ellipse far_cap{kCx - 10, kCy - 4, 13, 10.5, 110 * kDegree};
+  cv::Mat image = testing::FlatImage(kVga, kBackground);
+  std::vector<cv::Point2d> body;
+  for (const Ellipse& e : {near_cap, far_cap}) {
+    const double c = std::cos(e.angle), s = std::sin(e.angle);
+    for (int k = 0; k < 64; ++k) {
+      const double t = 2 * std::numbers::pi * k / 64;
+      body.push_back({e.cx + e.a * std::cos(t) * c - e.b * std::sin(t) * s,
+                      e.cy + e.a * std::cos(t) * s + e.b * std::sin(t) * c});
+    }
+  }
+  std::vector<cv::Point2f> pts(body.begin(), body.end()), hull;
+  cv::convexHull(pts, hull);
+  testing::FillPolygon(image, std::vector<cv::Point2d>(hull.begin(), hull.end()), 60);
+  DrawEllipse(image, near_cap, 150, kFilled);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 1.0);
+  const auto caps = [](const LowLevelFrame& frame) {
+    std::vector<Ellipse> out;
+    const EllipseStore& es = frame.ellipses();
+    for (uint32_t i = 0; i < es.Size(); ++i) {
+      const EllipseId id(i);
+      if (!es.masked_by(id).valid() && es.cap_only(id)) out.push_back(es.ellipse(id));
+    }
+    return out;
+  };
+  constexpr Tolerance kCapTolerance{2.0, 2.0, 20 * kDegree};
+  const Ellipse drawn = DrawnBoundaries(near_cap, kFilled).at(0);
+  const auto on_a_cap = [&](const std::vector<Ellipse>& found) {
+    return CountMatches(found, drawn, kCapTolerance) + CountMatches(found, far_cap, kCapTolerance);
+  };
+  const LowLevelFrame frame = Detect(image);
+  LowLevelOptions no_retry;
+  no_retry.ellipses.cap_seed_retry = false;
+  LowLevelFrame without;
+  RunLowLevelSerial(ViewOfMat(image), no_retry, without);
+  SCOPED_TRACE("near cap " + Str(drawn) + "; reported " + Describe(Unmasked(frame)) + "; caps " +
+               Describe(caps(frame)) + "; caps without the retry " + Describe(caps(without)));
+  EXPECT_EQ(on_a_cap(caps(frame)), 1);
+  EXPECT_EQ(on_a_cap(caps(without)), 0);
+  EXPECT_EQ(Describe(Unmasked(without)), Describe(Unmasked(frame)));
+}
+
 TEST(RunLowLevelSerial, CircleIsFound) {
   const Ellipse nominal{300.7, 210.2, 50, 50, 0};
   const Ellipse drawn = DrawnBoundaries(nominal, kFilled).at(0);
