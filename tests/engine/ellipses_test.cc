@@ -153,6 +153,17 @@ std::vector<Ellipse> Unmasked(const LowLevelFrame& frame) {
   return out;
 }
 
+// The unmasked cap candidates (EllipseOptions::cap_partial), for the cylinders alone.
+std::vector<Ellipse> CapCandidates(const LowLevelFrame& frame) {
+  std::vector<Ellipse> out;
+  const EllipseStore& es = frame.ellipses();
+  for (uint32_t i = 0; i < es.Size(); ++i) {
+    const EllipseId id(i);
+    if (!es.masked_by(id).valid() && es.cap_only(id)) out.push_back(es.ellipse(id));
+  }
+  return out;
+}
+
 std::string Describe(const std::vector<Ellipse>& ellipses) {
   std::string s = std::to_string(ellipses.size()) + " unmasked:";
   for (const Ellipse& e : ellipses) s += "\n  " + Str(e);
@@ -343,28 +354,19 @@ TEST(RunLowLevelSerial, SmallHalfHiddenDiscIsACapCandidateOnly) {
   DrawEllipse(image, nominal, kForeground, kFilled);
   testing::FillPolygon(image, {{0, 0}, {kCx - 2, 0}, {kCx - 2, 480}, {0, 480}}, 120);
   cv::GaussianBlur(image, image, cv::Size(0, 0), 1.0);
-  const auto caps = [](const LowLevelFrame& frame) {
-    std::vector<Ellipse> out;
-    const EllipseStore& es = frame.ellipses();
-    for (uint32_t i = 0; i < es.Size(); ++i) {
-      const EllipseId id(i);
-      if (!es.masked_by(id).valid() && es.cap_only(id)) out.push_back(es.ellipse(id));
-    }
-    return out;
-  };
   const LowLevelFrame frame = Detect(image);
   SCOPED_TRACE("drawn boundary " + Str(drawn) + "; reported " + Describe(Unmasked(frame)) +
-               "; caps " + Describe(caps(frame)));
+               "; caps " + Describe(CapCandidates(frame)));
   // A small, nearly round ellipse seen over half its rim: the axis direction is loose.
   constexpr Tolerance kCapTolerance{2.0, 2.0, 10 * kDegree};
   EXPECT_EQ(CountMatches(Unmasked(frame), drawn, kCapTolerance), 0);
-  EXPECT_EQ(CountMatches(caps(frame), drawn, kCapTolerance), 1);
+  EXPECT_EQ(CountMatches(CapCandidates(frame), drawn, kCapTolerance), 1);
   // Off, there is no cap candidate, and the reported ellipses are the same.
   LowLevelOptions off;
   off.ellipses.cap_partial = 0;
   LowLevelFrame without;
   RunLowLevelSerial(ViewOfMat(image), off, without);
-  EXPECT_TRUE(caps(without).empty());
+  EXPECT_TRUE(CapCandidates(without).empty());
   EXPECT_EQ(Describe(Unmasked(without)), Describe(Unmasked(frame)));
 }
 
@@ -390,15 +392,6 @@ TEST(RunLowLevelSerial, DrumNearCapIsACapCandidateThroughTheSeedArc) {
   testing::FillPolygon(image, std::vector<cv::Point2d>(hull.begin(), hull.end()), 60);
   DrawEllipse(image, near_cap, 150, kFilled);
   cv::GaussianBlur(image, image, cv::Size(0, 0), 1.0);
-  const auto caps = [](const LowLevelFrame& frame) {
-    std::vector<Ellipse> out;
-    const EllipseStore& es = frame.ellipses();
-    for (uint32_t i = 0; i < es.Size(); ++i) {
-      const EllipseId id(i);
-      if (!es.masked_by(id).valid() && es.cap_only(id)) out.push_back(es.ellipse(id));
-    }
-    return out;
-  };
   constexpr Tolerance kCapTolerance{2.0, 2.0, 20 * kDegree};
   const Ellipse drawn = DrawnBoundaries(near_cap, kFilled).at(0);
   const auto on_a_cap = [&](const std::vector<Ellipse>& found) {
@@ -410,9 +403,10 @@ TEST(RunLowLevelSerial, DrumNearCapIsACapCandidateThroughTheSeedArc) {
   LowLevelFrame without;
   RunLowLevelSerial(ViewOfMat(image), no_retry, without);
   SCOPED_TRACE("near cap " + Str(drawn) + "; reported " + Describe(Unmasked(frame)) + "; caps " +
-               Describe(caps(frame)) + "; caps without the retry " + Describe(caps(without)));
-  EXPECT_EQ(on_a_cap(caps(frame)), 1);
-  EXPECT_EQ(on_a_cap(caps(without)), 0);
+               Describe(CapCandidates(frame)) + "; caps without the retry " +
+               Describe(CapCandidates(without)));
+  EXPECT_EQ(on_a_cap(CapCandidates(frame)), 1);
+  EXPECT_EQ(on_a_cap(CapCandidates(without)), 0);
   EXPECT_EQ(Describe(Unmasked(without)), Describe(Unmasked(frame)));
 }
 
