@@ -396,14 +396,14 @@ void CubeFormer::OnClosure(const LineGrouper& g, const ClosureStore& closures, C
         ell_area > options_.silhouette_ellipse_area * hex_area) {
       continue;
     }
-    const double cs = std::cos(el.angle), sn = std::sin(el.angle);
+    // Pulled in by the fit tolerance: a chord may cut the ellipse by a pixel.
+    Ellipse pulled = el;
+    pulled.a = std::max(0.0, el.a - kEllipseSlackPx);
+    pulled.b = std::max(0.0, el.b - kEllipseSlackPx);
     int inside = 0;
     for (int k = 0; k < kEllipseSamples; ++k) {
       const double t = 2 * std::numbers::pi * k / kEllipseSamples;
-      // Pulled in by the fit tolerance: a chord may cut the ellipse by a pixel.
-      const double x = std::max(0.0, el.a - kEllipseSlackPx) * std::cos(t);
-      const double y = std::max(0.0, el.b - kEllipseSlackPx) * std::sin(t);
-      inside += Inside(h, Vec2{el.cx + x * cs - y * sn, el.cy + x * sn + y * cs}) ? 1 : 0;
+      inside += Inside(h, EllipsePoint(pulled, t)) ? 1 : 0;
     }
     if (inside >= options_.silhouette_ellipse_inside * kEllipseSamples) return;
   }

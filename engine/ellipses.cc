@@ -457,12 +457,9 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
       if (!validate(current, group_, v)) continue;
       fallback = true;
     }
-    const Ellipse& e = current;
-    const float support = v.support, covered = v.covered, rms = v.rms;
-    const int supported = v.supported;
     const bool cap_only = fallback || (!v.whole && !v.partial);
-    const float score = static_cast<float>(supported) * support;
-    candidates_.push_back({e, support, covered, score, rms,
+    const float score = static_cast<float>(v.supported) * v.support;
+    candidates_.push_back({current, v.support, v.covered, score, v.rms,
                            static_cast<uint32_t>(candidate_arcs_.size()),
                            static_cast<uint32_t>(group_.size()), cap_only});
     candidate_arcs_.insert(candidate_arcs_.end(), group_.begin(), group_.end());

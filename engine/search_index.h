@@ -115,6 +115,8 @@ class SearchLineIndex {
   static constexpr uint32_t kKindBits = 4;
   static constexpr uint32_t kKindMask = (1u << kKindBits) - 1;
   static constexpr uint32_t kMaxOwner = (1u << (32 - kKindBits - 1)) - 1;
+  static_assert(static_cast<uint32_t>(SearchKind::kEllipseInnerRight) <= kKindMask,
+                "every search kind fits the key's kind bits (and kAdmissibleMask)");
   struct Slot {
     uint32_t id;
     uint32_t key;

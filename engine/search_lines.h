@@ -51,7 +51,7 @@ inline int EndOf(SearchKind k) {
       return 0;
   }
 }
-inline bool IsTangent(SearchKind k) {
+constexpr bool IsTangent(SearchKind k) {
   return k == SearchKind::kTangentStart || k == SearchKind::kTangentEnd;
 }
 inline bool IsNormal(SearchKind k) {
@@ -65,12 +65,9 @@ enum class OwnerType : uint8_t { kLine = 0, kEllipse = 1 };
 // are E-junctions (not formed yet). Normal-normal, E-normal, E-E are not admissible.
 constexpr bool Admissible(SearchKind a, SearchKind b) {
   const auto is_ellipse = [](SearchKind k) { return k >= SearchKind::kEllipseOuterLeft; };
-  const auto is_tangent = [](SearchKind k) {
-    return k == SearchKind::kTangentStart || k == SearchKind::kTangentEnd;
-  };
   // A tangent meets an edge (T), a tangent or a normal (L / collinearity), or an ellipse line
   // (E-junction). Neither a tangent: only an edge with an ellipse line (E-junction) remains.
-  if (is_tangent(a) || is_tangent(b)) return true;
+  if (IsTangent(a) || IsTangent(b)) return true;
   return (a == SearchKind::kEdge && is_ellipse(b)) || (b == SearchKind::kEdge && is_ellipse(a));
 }
 // Admissible as bit masks: bit b of kAdmissibleMask[a] is Admissible(a, b) (kinds < 16).

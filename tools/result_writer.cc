@@ -141,9 +141,10 @@ nlohmann::json PointsJson(const std::vector<Vec2>& ps) {
   for (const Vec2& p : ps) a.push_back(PointJson(p));
   return a;
 }
+// A typed id as a number, or null when invalid (masked_by, claimed_by_*).
 template <typename Id>
-nlohmann::json MaskedJson(Id by) {
-  return by.valid() ? nlohmann::json(by.value) : nlohmann::json();
+nlohmann::json IdOrNullJson(Id id) {
+  return id.valid() ? nlohmann::json(id.value) : nlohmann::json();
 }
 nlohmann::json CubePartsJson(const CubeStore& cubes, CubeId id) {
   nlohmann::json flaps = nlohmann::json::array();
@@ -295,10 +296,8 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"interior_edges", Round2(cyl.interior(id))},
                   {"polarity", Round2(cyl.polarity(id))},
                   {"sig", cyl.sig(id)},
-                  {"masked_by", MaskedJson(cyl.masked_by(id))},
-                  {"claimed_by_cube", cyl.claimed_by_cube(id) != CylinderId::kInvalid
-                                          ? nlohmann::json(cyl.claimed_by_cube(id))
-                                          : nlohmann::json()}});
+                  {"masked_by", IdOrNullJson(cyl.masked_by(id))},
+                  {"claimed_by_cube", IdOrNullJson(CubeId(cyl.claimed_by_cube(id)))}});
   }
   const ConeStore& cones = tree.cones();
   nlohmann::json cn = nlohmann::json::array();
@@ -312,7 +311,7 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
          {"asymmetry", Round2(cones.asymmetry(id))},
          {"polarity", Round2(cones.polarity(id))},
          {"sig", cones.sig(id)},
-         {"masked_by", MaskedJson(cones.masked_by(id))}});
+         {"masked_by", IdOrNullJson(cones.masked_by(id))}});
   }
   gestalts["e_junctions"] = std::move(ejs);
   gestalts["ext_ellipses"] = std::move(ext);
@@ -339,7 +338,7 @@ void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"lines", std::move(lines)},
                   {"junctions", std::move(junctions)},
                   {"sig", closures.sig(id)},
-                  {"masked_by", MaskedJson(closures.masked_by(id))}});
+                  {"masked_by", IdOrNullJson(closures.masked_by(id))}});
   }
   const RectangleStore& rects = tree.rectangles();
   nlohmann::json rs = nlohmann::json::array();
@@ -354,7 +353,7 @@ void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"parallelity", rects.parallelity(id)},
                   {"support", rects.support(id)},
                   {"sig", rects.sig(id)},
-                  {"masked_by", MaskedJson(rects.masked_by(id))}});
+                  {"masked_by", IdOrNullJson(rects.masked_by(id))}});
   }
   const FlapStore& flaps = tree.flaps();
   nlohmann::json fs = nlohmann::json::array();
@@ -366,7 +365,7 @@ void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"rectangles", {flaps.rectangle(id, 0).value, flaps.rectangle(id, 1).value}},
                   {"mean_gap", Round2(flaps.mean_gap(id))},
                   {"sig", flaps.sig(id)},
-                  {"masked_by", MaskedJson(flaps.masked_by(id))}});
+                  {"masked_by", IdOrNullJson(flaps.masked_by(id))}});
   }
   const CubeStore& cubes = tree.cubes();
   nlohmann::json cs = nlohmann::json::array();
@@ -381,10 +380,8 @@ void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"ratio", Round2(cubes.ratio(id))},
                   {"valid", cubes.valid(id)},
                   {"sig", cubes.sig(id)},
-                  {"masked_by", MaskedJson(cubes.masked_by(id))},
-                  {"claimed_by_cylinder", cubes.claimed_by(id) != CubeId::kInvalid
-                                              ? nlohmann::json(cubes.claimed_by(id))
-                                              : nlohmann::json()}});
+                  {"masked_by", IdOrNullJson(cubes.masked_by(id))},
+                  {"claimed_by_cylinder", IdOrNullJson(CylinderId(cubes.claimed_by(id)))}});
   }
   gestalts["closures"] = std::move(cl);
   gestalts["rectangles"] = std::move(rs);

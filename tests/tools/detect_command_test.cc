@@ -625,20 +625,17 @@ TEST(GestaltCli, DrawnSampleSceneGivesEveryShapeOnce) {
       {"detect", "-q", "--budget-cycles", "40000", "--out", out.string(), image.string()}, dir);
   ASSERT_EQ(detect.exit_code, 0) << detect.err;
   const nlohmann::json doc = ReadJson(out / "scene.json");
-  std::map<std::string, int> kinds;
+  std::map<std::string, int> kinds, types;
   for (const auto& shape : doc["shapes"]) {
-    ++kinds[shape["type"].get<std::string>() + "/" + shape["kind"].get<std::string>()];
+    const std::string type = shape["type"];
+    ++types[type];
+    ++kinds[type + "/" + shape["kind"].get<std::string>()];
   }
   EXPECT_EQ(kinds["cube/three_flaps"], 1) << doc["shapes"].dump();
   EXPECT_EQ(kinds["cube/silhouette"], 1) << doc["shapes"].dump();
   EXPECT_EQ(doc["shapes"].size(), 5u) << doc["shapes"].dump();  // + 2 cylinders and a cone
-  int cylinders = 0, cones = 0;
-  for (const auto& shape : doc["shapes"]) {
-    cylinders += shape["type"] == "cylinder" ? 1 : 0;
-    cones += shape["type"] == "cone" ? 1 : 0;
-  }
-  EXPECT_EQ(cylinders, 2);
-  EXPECT_EQ(cones, 1);
+  EXPECT_EQ(types["cylinder"], 2);
+  EXPECT_EQ(types["cone"], 1);
 }
 
 }  // namespace
