@@ -146,6 +146,86 @@ void EllipseFinder::Reserve(std::size_t arcs) {
   group_.reserve(64);
 }
 
+void EllipseFinder::FindStrips(const LineStore& lines, float line_tolerance_px,
+                               const EllipseOptions& options) {
+  strip_proposals_.clear();
+  strip_lines_.clear();
+  // The longest rim worth pairing: a strip of the widest kind that is not flatter than
+  // min_axis_ratio.
+  const float max_line =
+      options.strip_max_width_px / std::max(1e-3f, options.min_axis_ratio) + 1.0f;
+  for (uint32_t i = 0; i < lines.Size(); ++i) {
+    const LineId l(i);
+    const float len = lines.length(l);
+    if (len < options.strip_min_line_px || len > max_line) continue;
+    strip_lines_.push_back(
+        {0.5f * (lines.x1(l) + lines.x2(l)), 0.5f * (lines.y1(l) + lines.y2(l)), i});
+  }
+  std::sort(strip_lines_.begin(), strip_lines_.end(), [](const StripLine& l, const StripLine& r) {
+    return l.mx != r.mx ? l.mx < r.mx : l.line < r.line;
+  });
+  const double sin_max = std::sin(options.strip_max_angle);
+  // Two rims' middles are at most half the longer line plus the width apart.
+  const float reach = 0.5f * max_line + options.strip_max_width_px;
+  for (std::size_t i = 0; i < strip_lines_.size(); ++i) {
+    const StripLine& p = strip_lines_[i];
+    const LineId lp(p.line);
+    const double px = lines.x2(lp) - lines.x1(lp), py = lines.y2(lp) - lines.y1(lp);
+    const double plen = std::hypot(px, py);
+    for (std::size_t j = i + 1; j < strip_lines_.size() && strip_lines_[j].mx - p.mx <= reach;
+         ++j) {
+      const StripLine& q = strip_lines_[j];
+      if (std::abs(q.my - p.my) > reach) continue;
+      const LineId lq(q.line);
+      double qx = lines.x2(lq) - lines.x1(lq), qy = lines.y2(lq) - lines.y1(lq);
+      const double qlen = std::hypot(qx, qy);
+      if (std::abs(px * qy - py * qx) > sin_max * plen * qlen) continue;
+      if (px * qx + py * qy < 0) {
+        qx = -qx;
+        qy = -qy;
+      }
+      // Mean direction (u) and its normal (n).
+      double ux = px / plen + qx / qlen, uy = py / plen + qy / qlen;
+      const double un = std::hypot(ux, uy);
+      ux /= un;
+      uy /= un;
+      const double nx = -uy, ny = ux;
+      const double d = (q.mx - p.mx) * nx + (q.my - p.my) * ny;
+      const double width = std::abs(d);
+      if (width < options.strip_min_width_px || width > options.strip_max_width_px) continue;
+      // Extents along u, from p's middle.
+      const auto along = [&](float x, float y) { return (x - p.mx) * ux + (y - p.my) * uy; };
+      const double p0 = along(lines.x1(lp), lines.y1(lp)), p1 = along(lines.x2(lp), lines.y2(lp));
+      const double q0 = along(lines.x1(lq), lines.y1(lq)), q1 = along(lines.x2(lq), lines.y2(lq));
+      const double plo = std::min(p0, p1), phi = std::max(p0, p1);
+      const double qlo = std::min(q0, q1), qhi = std::max(q0, q1);
+      const double overlap = std::min(phi, qhi) - std::max(plo, qlo);
+      if (overlap < options.strip_min_overlap * std::min(phi - plo, qhi - qlo)) continue;
+      const double lo = std::min(plo, qlo), hi = std::max(phi, qhi);
+      // A rim y = b sqrt(1 - x^2 / a^2) stays within t of its top tangent for
+      // |x| <= a sqrt(1 - (1 - t / b)^2): the line splitter's tolerance t bounds how far a line
+      // follows the rim toward the vertices, so the lines' half extent h gives a.
+      const double b = 0.5 * width;
+      const double t = std::min<double>(line_tolerance_px, b);
+      const double reach_fraction = std::sqrt(1.0 - (1.0 - t / b) * (1.0 - t / b));
+      const double h = 0.5 * (hi - lo);
+      const double a = h / std::max(1e-3, reach_fraction);
+      if (a < b) continue;
+      const double mid = 0.5 * (lo + hi);
+      Ellipse e;
+      e.cx = p.mx + mid * ux + 0.5 * d * nx;
+      e.cy = p.my + mid * uy + 0.5 * d * ny;
+      e.a = a;
+      e.b = b;
+      double angle = std::atan2(uy, ux);
+      if (angle < 0) angle += std::numbers::pi;
+      if (angle >= std::numbers::pi) angle -= std::numbers::pi;
+      e.angle = angle;
+      strip_proposals_.push_back({e, std::min(p.line, q.line), std::max(p.line, q.line)});
+    }
+  }
+}
+
 void EllipseFinder::FindLinks(const ArcStore& arcs, const EdgeMapView& edges,
                               const EllipseOptions& options) {
   const uint32_t n = arcs.Size();
@@ -259,14 +339,16 @@ void EllipseFinder::FindLinks(const ArcStore& arcs, const EdgeMapView& edges,
 }
 
 void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
-                        const EdgeMapView& edges, float noise_px, const EllipseOptions& options,
-                        EllipseStore& out) {
+                        const LineStore& lines, const EdgeMapView& edges, float noise_px,
+                        float line_tolerance_px, const EllipseOptions& options, EllipseStore& out) {
   out.Clear();
   summary_ = EllipseSummary{};
   candidates_.clear();
   candidate_arcs_.clear();
+  strip_proposals_.clear();
   const uint32_t n = arcs.Size();
-  if (n == 0) return;
+  if (options.strips) FindStrips(lines, line_tolerance_px, options);
+  if (n == 0 && strip_proposals_.empty()) return;
   FindLinks(arcs, edges, options);
   summary_.noise_px = std::max(options.min_noise_px, noise_px);
   const float max_rms = options.max_rms_noise * summary_.noise_px;
@@ -327,35 +409,31 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     bool whole = false, partial = false;
   };
   const bool caps = options.cap_partial > 0;
-  const auto validate = [&](const Ellipse& e, std::span<const ArcId> group, Verdict& v) {
+  const float least_coverage =
+      caps ? std::min({options.min_coverage, options.min_partial, options.cap_partial})
+           : std::min(options.min_coverage, options.min_partial);
+  // The tests shared by arc groups and strips: axes, perimeter (unless `strip`), the RMS
+  // distance `rms` of the evidence's edgels, support on the edge map.
+  const auto judge = [&](const Ellipse& e, float covered, float rms, bool strip, Verdict& v) {
     if (e.b < options.min_semi_minor_px || e.b < options.min_axis_ratio * e.a) return false;
-    // Ramanujan's first approximation of the perimeter (reference 2.6 uses the coarser
-    // pi (1.5 (a + b) - sqrt(a b))).
-    const double perimeter =
-        std::numbers::pi * (3.0 * (e.a + e.b) - std::sqrt((3.0 * e.a + e.b) * (e.a + 3.0 * e.b)));
-    if (perimeter < options.min_perimeter_px) return false;
+    // A strip's a comes from its lines' extent (FindStrips), so the share of the ellipse they
+    // cover is fixed by construction (2/3 at b = 2 px) and tells nothing: it is reported but
+    // not tested, and the strip stands on its support alone.
+    const float tested = strip ? 1.0f : covered;
+    // Nor is a strip's ellipse fitted to its lines' edgels: a line leaves the rim by up to the
+    // split tolerance toward its ends, an RMS distance of up to tolerance / sqrt(3) whatever
+    // the edgel noise.
+    const float rms_limit =
+        strip ? std::max(max_rms, line_tolerance_px / std::sqrt(3.0f)) : max_rms;
+    if (tested < least_coverage || rms > rms_limit) return false;
+    if (!strip) {
+      // Ramanujan's first approximation of the perimeter (reference 2.6 uses the coarser
+      // pi (1.5 (a + b) - sqrt(a b))).
+      const double perimeter =
+          std::numbers::pi * (3.0 * (e.a + e.b) - std::sqrt((3.0 * e.a + e.b) * (e.a + 3.0 * e.b)));
+      if (perimeter < options.min_perimeter_px) return false;
+    }
     const EllipseFrame f(e);
-    Coverage coverage;
-    for (const ArcId a : group) {
-      const ArcGeometry& g = arcs.geometry(a);
-      const double t0 = f.Param(g.sx, g.sy), t1 = f.Param(g.ex, g.ey);
-      coverage.Mark(t0, g.span >= kTwoPi - 1e-3 ? kTwoPi : WrapPositive(t1 - t0));
-    }
-    const float covered = coverage.Fraction();
-    const float least = std::min(options.min_coverage, options.min_partial);
-    if (covered < (caps ? std::min(least, options.cap_partial) : least)) return false;
-    // Root mean square distance of the group's edgels from the ellipse.
-    double sum2 = 0;
-    uint32_t count = 0;
-    for (const ArcId a : group) {
-      for (uint32_t i = arcs.first_edgel(a); i <= arcs.last_edgel(a); ++i) {
-        const double d = f.Distance(xs[i], ys[i]);
-        sum2 += d * d;
-      }
-      count += arcs.edgel_count(a);
-    }
-    const float rms = static_cast<float>(std::sqrt(sum2 / std::max(1u, count)));
-    if (rms > max_rms) return false;
     // Support: the perimeter sampled about every pixel of arc length.
     int samples = 0, supported = 0;
     for (double t = 0; t < kTwoPi;) {
@@ -373,14 +451,66 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     }
     const float support =
         samples > 0 ? static_cast<float>(supported) / static_cast<float>(samples) : 0.0f;
-    const bool whole = support >= options.min_support && covered >= options.min_coverage;
-    const bool partial = support >= options.min_partial && covered >= options.min_partial &&
+    const bool whole = support >= options.min_support && tested >= options.min_coverage;
+    const bool partial = support >= options.min_partial && tested >= options.min_partial &&
                          static_cast<double>(supported) >= options.min_partial_supported_px;
-    const bool cap = caps && support >= options.cap_partial && covered >= options.cap_partial &&
+    const bool cap = caps && support >= options.cap_partial && tested >= options.cap_partial &&
                      static_cast<double>(supported) >= options.cap_partial_supported_px;
     if (!whole && !partial && !cap) return false;
     v = {covered, rms, support, supported, whole, partial};
     return true;
+  };
+  // Validation of group `group` with ellipse e (reference 2.6 and the tests above).
+  const auto validate = [&](const Ellipse& e, std::span<const ArcId> group, Verdict& v) {
+    if (e.b < options.min_semi_minor_px || e.b < options.min_axis_ratio * e.a) return false;
+    const EllipseFrame f(e);
+    Coverage coverage;
+    for (const ArcId a : group) {
+      const ArcGeometry& g = arcs.geometry(a);
+      const double t0 = f.Param(g.sx, g.sy), t1 = f.Param(g.ex, g.ey);
+      coverage.Mark(t0, g.span >= kTwoPi - 1e-3 ? kTwoPi : WrapPositive(t1 - t0));
+    }
+    const float covered = coverage.Fraction();
+    if (covered < least_coverage) return false;
+    // Root mean square distance of the group's edgels from the ellipse.
+    double sum2 = 0;
+    uint32_t count = 0;
+    for (const ArcId a : group) {
+      for (uint32_t i = arcs.first_edgel(a); i <= arcs.last_edgel(a); ++i) {
+        const double d = f.Distance(xs[i], ys[i]);
+        sum2 += d * d;
+      }
+      count += arcs.edgel_count(a);
+    }
+    const float rms = static_cast<float>(std::sqrt(sum2 / std::max(1u, count)));
+    return judge(e, covered, rms, false, v);
+  };
+  // Validation of a strip: its two lines cover the ellipse from end point to end point (the
+  // shorter way round) and their edgels give the RMS distance.
+  const auto validate_strip = [&](const StripProposal& p, Verdict& v) {
+    const Ellipse& e = p.e;
+    if (e.b < options.min_semi_minor_px || e.b < options.min_axis_ratio * e.a) return false;
+    const EllipseFrame f(e);
+    Coverage coverage;
+    double sum2 = 0;
+    uint32_t count = 0;
+    for (const uint32_t line : {p.line1, p.line2}) {
+      const LineId l(line);
+      double t0 = f.Param(lines.x1(l), lines.y1(l));
+      double span = WrapPositive(f.Param(lines.x2(l), lines.y2(l)) - t0);
+      if (span > std::numbers::pi) {
+        t0 = WrapPositive(t0 + span);
+        span = kTwoPi - span;
+      }
+      coverage.Mark(t0, span);
+      for (uint32_t i = lines.first_edgel(l); i <= lines.last_edgel(l); ++i) {
+        const double d = f.Distance(xs[i], ys[i]);
+        sum2 += d * d;
+      }
+      count += lines.edgel_count(l);
+    }
+    const float rms = static_cast<float>(std::sqrt(sum2 / std::max(1u, count)));
+    return judge(e, coverage.Fraction(), rms, true, v);
   };
 
   for (const uint32_t seed : order_) {
@@ -461,12 +591,21 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     const float score = static_cast<float>(v.supported) * v.support;
     candidates_.push_back({current, v.support, v.covered, score, v.rms,
                            static_cast<uint32_t>(candidate_arcs_.size()),
-                           static_cast<uint32_t>(group_.size()), cap_only});
+                           static_cast<uint32_t>(group_.size()), cap_only, kNoLine, kNoLine});
     candidate_arcs_.insert(candidate_arcs_.end(), group_.begin(), group_.end());
     // A cap candidate explains no arc: the groups grown from its arcs are grown as before.
     if (!cap_only) {
       for (const ArcId a : group_) explained_[a.value] = 1;
     }
+  }
+  for (const StripProposal& p : strip_proposals_) {
+    Verdict v;
+    if (!validate_strip(p, v)) continue;
+    const float score = static_cast<float>(v.supported) * v.support;
+    candidates_.push_back({p.e, v.support, v.covered, score, v.rms,
+                           static_cast<uint32_t>(candidate_arcs_.size()), 0,
+                           !options.strips_reported || (!v.whole && !v.partial), p.line1, p.line2});
+    ++summary_.strips;
   }
   summary_.candidates = static_cast<uint32_t>(candidates_.size());
 
@@ -480,17 +619,31 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     return cl.score != cr.score ? cl.score > cr.score : l < r;
   });
   owner_.assign(n, EllipseId::kInvalid);
+  line_owner_.assign(options.strips ? lines.Size() : 0, EllipseId::kInvalid);
+  const auto inside = [](const Ellipse& e, double x, double y) {
+    const EllipseFrame f(e);
+    double u, v;
+    f.Local(x, y, u, v);
+    return u * u * f.ia2 + v * v * f.ib2 <= 1.0;
+  };
   for (const uint32_t c : rank_) {
     const Candidate& cand = candidates_[c];
     const std::span<const ArcId> group(candidate_arcs_.data() + cand.arc_begin, cand.arc_count);
     const EllipseId id =
         out.Append(cand.e, cand.support, cand.coverage, cand.score, cand.rms, group);
     out.set_cap_only(id, cand.cap_only);
+    const bool strip = cand.line1 != kNoLine;
     EllipseId by;
     for (const ArcId a : group) {
       if (owner_[a.value] != EllipseId::kInvalid) {
         by = EllipseId(owner_[a.value]);
         break;
+      }
+    }
+    if (strip) {
+      for (const uint32_t line : {cand.line1, cand.line2}) {
+        if (!by.valid() && line_owner_[line] != EllipseId::kInvalid)
+          by = EllipseId(line_owner_[line]);
       }
     }
     if (!by.valid()) {
@@ -503,6 +656,13 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
             std::abs(o.a - cand.e.a) <= limit && std::abs(o.b - cand.e.b) <= limit) {
           by = other;
         }
+        // A strip and another ellipse, each holding the other's centre, are one cap found
+        // twice (the duplicate test above is too fine for a strip's coarser a).
+        const bool other_strip = out.arcs(other).empty();
+        if ((strip || other_strip) && inside(o, cand.e.cx, cand.e.cy) &&
+            inside(cand.e, o.cx, o.cy)) {
+          by = other;
+        }
       }
     }
     if (by.valid()) {
@@ -511,6 +671,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     }
     ++(cand.cap_only ? summary_.caps : summary_.ellipses);
     for (const ArcId a : group) owner_[a.value] = id.value;
+    if (strip) line_owner_[cand.line1] = line_owner_[cand.line2] = id.value;
   }
 }
 

@@ -24,6 +24,7 @@
 
 #include "engine/arcs.h"
 #include "engine/ids.h"
+#include "engine/lines.h"
 #include "engine/segments.h"
 #include "kernels/conic_fit.h"
 
@@ -84,6 +85,35 @@ struct EllipseOptions {
   float cap_partial = 0.35f;
   float cap_partial_supported_px = 40.0f;
   bool cap_seed_retry = true;  // the seed-arc retry above (35000 cycles: 196 -> 199 cylinders)
+  // Flat caps from pairs of lines ("strips"). The top of a standing cylinder seen from a low
+  // camera is a strip 3-7 px high: its two rims curve too little for arcs (their sagitta over
+  // the part that the edge linker keeps is below ArcFitOptions::min_sagitta_px), but the line
+  // splitter fits each rim with a line. Two lines, each at least strip_min_line_px long,
+  // parallel within strip_max_angle, strip_min_width_px to strip_max_width_px apart (the
+  // distance of the second line's middle from the first line's direction: 2b) and overlapping
+  // along their direction by strip_min_overlap of the shorter, propose the ellipse between
+  // them: centre halfway, b half the distance, major axis along their mean direction, a from
+  // their joint extent (EllipseFinder::Run). It is validated as a group's ellipse is (the two
+  // lines' edgels for coverage and RMS, support on the edge map), except for
+  // min_perimeter_px (the two lines are the evidence that rule asks for, and the flattest
+  // caps, a = 9 px and b = 1.7 px, have a perimeter of 41 px) and the coverage (see
+  // EllipseFinder::Run). A long thin bar gives no strip: its ellipse is flatter than
+  // min_axis_ratio.
+  // Off by default. At this scale a box's thin top face is the same strip, with the same
+  // support: on playground-seq, reported strips raise the ellipses' recall from 0.56 to 0.84
+  // but precision falls from 0.66 to 0.18; as cap candidates (strips_reported off) they add
+  // 40 true and 57 false cylinders at 35000 cycles, most of the false ones on boxes
+  // (docs/RESULTS.md, "Ellipses").
+  bool strips = false;
+  bool strips_reported = false;     // strips are reported ellipses, not only cap candidates
+  float strip_max_angle = 0.1f;     // radians (5.7 degrees): the two halves of a rim are mirror
+                                    // images, so their chords are parallel up to edgel noise
+  float strip_min_width_px = 3.0f;  // 2 x min_semi_minor_px
+  // Caps with b >= 3 px curve enough for arcs: 75 of 79 of them on playground-seq were found
+  // by the arc groups alone (docs/RESULTS.md, "Ellipses"); 7 px leaves a margin.
+  float strip_max_width_px = 7.0f;
+  float strip_min_overlap = 0.7f;  // of the shorter line; the rims of one cap overlap wholly
+  float strip_min_line_px = 8.0f;  // a cap of the smallest perimeter has rims of ~15 px
   // Largest root mean square distance of the group's edgels from its ellipse, in units of the
   // frame's edgel noise (LowLevelSummary::edgel_noise_px), taken as at least min_noise_px.
   float max_rms_noise = 2.5f;
@@ -144,6 +174,7 @@ struct EllipseSummary {
   uint32_t arc_junctions = 0;
   uint32_t groups = 0;      // distinct groups grown (one per seed arc not yet explained)
   uint32_t candidates = 0;  // fitted and validated ellipses before masking
+  uint32_t strips = 0;      // of which from pairs of lines (EllipseOptions::strips)
   uint32_t ellipses = 0;    // reported (unmasked, no cap candidates)
   uint32_t caps = 0;        // unmasked cap candidates
   float noise_px = 0;       // the edgel noise used (see EllipseOptions::max_rms_noise)
@@ -154,10 +185,13 @@ struct EllipseSummary {
 class EllipseFinder {
  public:
   void Reserve(std::size_t arcs);
-  // Ellipses of `arcs` into `out` (ranked best first, masked ones included).
-  // `noise_px`: the frame's edgel noise (see EllipseOptions::max_rms_noise).
-  void Run(const EdgeSegmentStore& segments, const ArcStore& arcs, const EdgeMapView& edges,
-           float noise_px, const EllipseOptions& options, EllipseStore& out);
+  // Ellipses of `arcs` and, with EllipseOptions::strips, of pairs of `lines` into `out`
+  // (ranked best first, masked ones included). `noise_px`: the frame's edgel noise (see
+  // EllipseOptions::max_rms_noise); `line_tolerance_px`: the tolerance the lines were split
+  // with (kernels/lines.h), which bounds how far along a flat rim a line reaches.
+  void Run(const EdgeSegmentStore& segments, const ArcStore& arcs, const LineStore& lines,
+           const EdgeMapView& edges, float noise_px, float line_tolerance_px,
+           const EllipseOptions& options, EllipseStore& out);
   const EllipseSummary& summary() const { return summary_; }
 
  private:
@@ -177,7 +211,21 @@ class EllipseFinder {
     float support, coverage, score, rms;
     uint32_t arc_begin, arc_count;
     bool cap_only;
+    uint32_t line1, line2;  // a strip's two lines (kNoLine for an arc group's ellipse)
   };
+  static constexpr uint32_t kNoLine = ~uint32_t{0};
+  void FindStrips(const LineStore& lines, float line_tolerance_px, const EllipseOptions& options);
+  struct StripLine {
+    float mx, my;  // middle
+    uint32_t line;
+  };
+  std::vector<StripLine> strip_lines_;  // lines that may be a rim, by mx
+  struct StripProposal {
+    Ellipse e;
+    uint32_t line1, line2;
+  };
+  std::vector<StripProposal> strip_proposals_;
+  std::vector<uint32_t> line_owner_;  // per line: the strip ellipse that owns it
   std::vector<Candidate> candidates_;
   std::vector<ArcId> candidate_arcs_;
   std::vector<uint32_t> rank_;

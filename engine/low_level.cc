@@ -46,6 +46,13 @@ Status LowLevelOptions::Validate() const {
     return InvalidArgument("ellipses: need 0 < min_link_gap_px <= max_link_gap_px");
   if (ellipses.links_per_end < 1) return InvalidArgument("ellipses.links_per_end must be >= 1");
   if (ellipses.max_group_arcs < 1) return InvalidArgument("ellipses.max_group_arcs must be >= 1");
+  if (!(ellipses.strip_min_width_px > 0 &&
+        ellipses.strip_max_width_px >= ellipses.strip_min_width_px))
+    return InvalidArgument("ellipses: need 0 < strip_min_width_px <= strip_max_width_px");
+  if (!(ellipses.strip_max_angle >= 0 && ellipses.strip_min_overlap >= 0 &&
+        ellipses.strip_min_overlap <= 1 && ellipses.strip_min_line_px > 0))
+    return InvalidArgument(
+        "ellipses: need strip_max_angle >= 0, strip_min_overlap in [0, 1], strip_min_line_px > 0");
   return Status::Ok();
 }
 
@@ -286,8 +293,8 @@ void LowLevelFrame::FitArcChunk(int chunk) {
 void LowLevelFrame::FindEllipses(const LowLevelOptions& options) {
   ellipses_.Clear();
   if (options.curves) {
-    ellipse_finder_.Run(segments_, arcs_, edge_map(), summary_.edgel_noise_px, options.ellipses,
-                        ellipses_);
+    ellipse_finder_.Run(segments_, arcs_, lines_, edge_map(), summary_.edgel_noise_px,
+                        options.lines.split_tolerance_px, options.ellipses, ellipses_);
   }
   summary_.ellipses = ellipse_finder_.summary();
   if (!options.curves) summary_.ellipses = EllipseSummary{};

@@ -149,6 +149,13 @@ constexpr Setting kSettings[] = {
      }},
     {"ellipses.cap_seed_retry",
      [](StreamOptions& o, double v) { o.low_level.ellipses.cap_seed_retry = v != 0; }},
+    {"ellipses.strips", [](StreamOptions& o, double v) { o.low_level.ellipses.strips = v != 0; }},
+    {"ellipses.strips_reported",
+     [](StreamOptions& o, double v) { o.low_level.ellipses.strips_reported = v != 0; }},
+    {"ellipses.strip_max_width_px",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.strip_max_width_px = static_cast<float>(v);
+     }},
     {"ellipses.support_max_angle",
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.support_max_angle = static_cast<float>(v);

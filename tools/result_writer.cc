@@ -43,6 +43,7 @@ nlohmann::json SummaryJson(const LowLevelSummary& s) {
           {"arc_junctions", s.ellipses.arc_junctions},
           {"arc_groups", s.ellipses.groups},
           {"ellipse_candidates", s.ellipses.candidates},
+          {"ellipse_strips", s.ellipses.strips},
           {"ellipses", s.ellipses.ellipses},
           {"edgel_noise_px", s.edgel_noise_px},
           {"threshold_high", s.thresholds.high},

@@ -40,6 +40,7 @@ namespace {
 struct EllipseCase {
   EdgeSegmentStore segments;
   ArcStore arcs;
+  LineStore lines;
   float noise_px = 0;     // LowLevelSummary::edgel_noise_px
   uint32_t ellipses = 0;  // EllipseStore::Size() of RunLowLevelSerial
   int width = 0, height = 0;
@@ -59,6 +60,7 @@ std::vector<EllipseCase> PrepareCases(const std::vector<cv::Mat>& images,
     EllipseCase c;
     c.segments = frame.segments();
     c.arcs = frame.arcs();
+    c.lines = frame.lines();
     c.noise_px = frame.summary().edgel_noise_px;
     c.ellipses = frame.ellipses().Size();
     const EdgeMapView e = frame.edge_map();
@@ -85,7 +87,8 @@ void BM_EllipseFinder(benchmark::State& state, const std::vector<cv::Mat>& image
   EllipseFinder finder;
   EllipseStore out;
   for (const EllipseCase& c : cases) {  // also a warm-up
-    finder.Run(c.segments, c.arcs, c.edges(), c.noise_px, options.ellipses, out);
+    finder.Run(c.segments, c.arcs, c.lines, c.edges(), c.noise_px, options.lines.split_tolerance_px,
+               options.ellipses, out);
     if (out.Size() != c.ellipses) {
       state.SkipWithError("EllipseFinder::Run differs from RunLowLevelSerial's FindEllipses");
       return;
@@ -95,7 +98,8 @@ void BM_EllipseFinder(benchmark::State& state, const std::vector<cv::Mat>& image
   std::size_t i = 0;
   for (auto _ : state) {
     const EllipseCase& c = cases[i];
-    finder.Run(c.segments, c.arcs, c.edges(), c.noise_px, options.ellipses, out);
+    finder.Run(c.segments, c.arcs, c.lines, c.edges(), c.noise_px, options.lines.split_tolerance_px,
+               options.ellipses, out);
     benchmark::DoNotOptimize(out.Size());
     arcs += c.arcs.Size();
     i = (i + 1) % cases.size();

@@ -410,6 +410,53 @@ TEST(RunLowLevelSerial, DrumNearCapIsACapCandidateThroughTheSeedArc) {
   EXPECT_EQ(Describe(Unmasked(without)), Describe(Unmasked(frame)));
 }
 
+// The flat top of a standing cylinder seen from low: a light strip 4 px high over a darker
+// body. Its rims curve too little for arcs; with EllipseOptions::strips the two lines along
+// them propose it. A long thin bar is flatter than any cap and proposes nothing.
+TEST(RunLowLevelSerial, FlatCapIsAStripOfTwoLines) {
+  const Ellipse top{kCx, kCy, 11, 1.7, 3 * kDegree};
+  // Greys as the rendered scenes show one: a mid-grey floor, a lit top, a darker body.
+  cv::Mat image = testing::FlatImage(kVga, 120);
+  const double c = std::cos(top.angle), s = std::sin(top.angle);
+  const double depth = 50;  // body height, px
+  testing::FillPolygon(image,
+                       {{top.cx - top.a * c, top.cy - top.a * s},
+                        {top.cx + top.a * c, top.cy + top.a * s},
+                        {top.cx + top.a * c - depth * s, top.cy + top.a * s + depth * c},
+                        {top.cx - top.a * c - depth * s, top.cy - top.a * s + depth * c}},
+                       60);
+  DrawEllipse(image, top, 220, kFilled);
+  // A bar of the same height, 100 px long, elsewhere in the image.
+  testing::FillPolygon(image, {{100, 400}, {200, 400}, {200, 404}, {100, 404}}, 60);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 1.0);
+  LowLevelOptions strips;
+  strips.ellipses.strips = true;
+  LowLevelFrame frame;
+  RunLowLevelSerial(ViewOfMat(image), strips, frame);
+  LowLevelOptions off;
+  LowLevelFrame without;
+  RunLowLevelSerial(ViewOfMat(image), off, without);
+  SCOPED_TRACE("top " + Str(top) + "; caps " + Describe(CapCandidates(frame)) +
+               "; caps without strips " + Describe(CapCandidates(without)));
+  // b and the centre from the two rims' edges (the antialiased fill's boundary lies about half
+  // a pixel out); a from the lines' reach, which is coarser.
+  constexpr Tolerance kStripTolerance{0.75, 1.5, 3 * kDegree};
+  EXPECT_EQ(CountMatches(CapCandidates(frame), top, kStripTolerance), 1);
+  EXPECT_EQ(CountMatches(CapCandidates(without), top, kStripTolerance), 0);
+  EXPECT_GE(frame.summary().ellipses.strips, 1u);
+  const Ellipse drawn = DrawnBoundaries(top, kFilled).at(0);
+  for (const Ellipse& e : CapCandidates(frame)) {
+    EXPECT_LT(std::abs(e.cy - top.cy), 5) << "a strip on the bar: " << Str(e);
+    EXPECT_NEAR(e.b, drawn.b, 0.3) << "drawn boundary " << Str(drawn);
+  }
+  // Reported only when asked for; the arcs' ellipses stay the same either way.
+  EXPECT_EQ(Describe(Unmasked(without)), Describe(Unmasked(frame)));
+  strips.ellipses.strips_reported = true;
+  LowLevelFrame reported;
+  RunLowLevelSerial(ViewOfMat(image), strips, reported);
+  EXPECT_EQ(CountMatches(Unmasked(reported), top, kStripTolerance), 1);
+}
+
 TEST(RunLowLevelSerial, CircleIsFound) {
   const Ellipse nominal{300.7, 210.2, 50, 50, 0};
   const Ellipse drawn = DrawnBoundaries(nominal, kFilled).at(0);
