@@ -412,10 +412,13 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
   const float least_coverage =
       caps ? std::min({options.min_coverage, options.min_partial, options.cap_partial})
            : std::min(options.min_coverage, options.min_partial);
-  // The tests shared by arc groups and strips: axes, perimeter (unless `strip`), the RMS
-  // distance `rms` of the evidence's edgels, support on the edge map.
+  // The axis test, first in both validations below (before their coverage and RMS work).
+  const auto axes_ok = [&](const Ellipse& e) {
+    return e.b >= options.min_semi_minor_px && e.b >= options.min_axis_ratio * e.a;
+  };
+  // The tests shared by arc groups and strips that pass axes_ok: perimeter (unless `strip`),
+  // the RMS distance `rms` of the evidence's edgels, support on the edge map.
   const auto judge = [&](const Ellipse& e, float covered, float rms, bool strip, Verdict& v) {
-    if (e.b < options.min_semi_minor_px || e.b < options.min_axis_ratio * e.a) return false;
     // A strip's a comes from its lines' extent (FindStrips), so the share of the ellipse they
     // cover is fixed by construction (2/3 at b = 2 px) and tells nothing: it is reported but
     // not tested, and the strip stands on its support alone.
@@ -462,7 +465,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
   };
   // Validation of group `group` with ellipse e (reference 2.6 and the tests above).
   const auto validate = [&](const Ellipse& e, std::span<const ArcId> group, Verdict& v) {
-    if (e.b < options.min_semi_minor_px || e.b < options.min_axis_ratio * e.a) return false;
+    if (!axes_ok(e)) return false;
     const EllipseFrame f(e);
     Coverage coverage;
     for (const ArcId a : group) {
@@ -489,7 +492,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
   // shorter way round) and their edgels give the RMS distance.
   const auto validate_strip = [&](const StripProposal& p, Verdict& v) {
     const Ellipse& e = p.e;
-    if (e.b < options.min_semi_minor_px || e.b < options.min_axis_ratio * e.a) return false;
+    if (!axes_ok(e)) return false;
     const EllipseFrame f(e);
     Coverage coverage;
     double sum2 = 0;
