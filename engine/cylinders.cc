@@ -15,6 +15,39 @@ constexpr double kFarRimSteps = 48;
 constexpr double kFarRimScales[] = {1.0, 0.85, 0.7};
 constexpr int kFarRimPoints = 192;  // samples of the half rim at most (a rim of 380 px)
 constexpr int kOutlinePoints = 32;  // per cap: the hull is within 0.5 % of the true curve
+// Way 3: the near cap's inner rim is sampled over its half's middle, this far (rad) from each
+// vertex: near the vertices it runs within a pixel of the silhouette, whose edgels would
+// count for it (at 30 degrees from a vertex of a cap with B / A = 0.8 it is 1.3 px inside
+// for A = 12 px, the rendered drums' caps).
+constexpr double kInnerRimMargin = kPi / 6;
+// Way 3: the caps' B / A tried, cos of the angle between the line of sight and the axis.
+// Below 0.3 the caps are flat and the cylinder is long, where S is no longer an ellipse.
+constexpr double kSilhouetteRatios[] = {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+constexpr int kInnerRimPoints = 96;  // samples of the inner rim at most
+// Way 3: a rim sample counts only this far (px) inside S (EdgeNear looks 1 px around, and
+// S's edgels spread 0.5 px), and at least kMinInnerRimSamples must: smaller silhouettes
+// hold no inner rim that their own outline would not cover.
+constexpr double kInnerRimClearance = 2.0;
+constexpr int kMinInnerRimSamples = 8;
+// Way 3: the control rims lie this far (px) off the rim along its normal: outside EdgeNear's
+// 3 x 3 window (1.5 px at most) of a rim sample within 1 px of the true rim.
+constexpr double kInnerRimControl = 3.5;
+// Way 3: the near cap's face is tested inside its outline (16 points) shrunk to 0.7 of its
+// size about its centre, clear of the rim's edgels and their 1 px spread for caps of A >= 5 px.
+constexpr int kCapFacePoints = 16;
+constexpr double kCapFaceShrink = 0.7;
+
+// Distance of p inside the ellipse e from its boundary, approximated by the radial distance
+// (exact on a circle; within 1 px for the caps' ratios here): > 0 inside.
+double SilhouetteGap(const Ellipse& e, Vec2 p) {
+  const Vec2 u = EllipseAxis(e), n{-u.y, u.x};
+  const Vec2 d = p - Vec2{e.cx, e.cy};
+  const double x = Dot(d, u), y = Dot(d, n);
+  const double r = std::hypot(x, y);
+  if (r <= 0) return e.b;
+  const double q = std::sqrt((x * x) / (e.a * e.a) + (y * y) / (e.b * e.b));  // 1 on S
+  return r * (1 / q - 1);
+}
 
 // Angle between the directions of a and b, in [0, pi] (directed).
 double DirectedAngle(Vec2 a, Vec2 b) {
@@ -37,6 +70,18 @@ double Interior(const uint8_t* edges, int width, int height, const Ellipse& a, c
 }
 
 }  // namespace
+
+const char* CylinderKindName(CylinderKind kind) {
+  switch (kind) {
+    case CylinderKind::kTwoCaps:
+      return "two_caps";
+    case CylinderKind::kOneCap:
+      return "one_cap";
+    case CylinderKind::kSilhouette:
+      return "silhouette";
+  }
+  return "?";
+}
 
 void CylinderStore::Clear() {
   kind_.clear();
@@ -392,6 +437,102 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
   store_.set_interior(id, static_cast<float>(interior));
   store_.set_polarity(
       id, options_.min_polarity > 0 ? static_cast<float>(polarity.consistency()) : -1.0f);
+  out.push_back(id);
+}
+
+void CylinderFormer::OnEllipses(const LineGrouper& g, std::vector<CylinderId>& out) {
+  out.clear();
+  if (!options_.silhouettes) return;
+  for (uint32_t e = 0; e < g.ellipse_count(); ++e) TrySilhouette(g, e, out);
+  if (!out.empty()) Mask();
+}
+
+void CylinderFormer::TrySilhouette(const LineGrouper& g, uint32_t e, std::vector<CylinderId>& out) {
+  const Ellipse& s = g.ellipse(e);
+  if (s.b < options_.min_silhouette_roundness * s.a ||
+      s.b > options_.max_silhouette_roundness * s.a) {
+    return;
+  }
+  if (g.ellipse_cap_only(e) && !options_.silhouettes_on_cap_candidates) return;
+  const Vec2 u = EllipseAxis(s), n{-u.y, u.x}, c{s.cx, s.cy};
+  const double big_a = s.b;  // the caps' semi-major axis, across the cylinder's axis
+  double best = -1, best_b = 0, best_side = 1;
+  int best_m = 0;
+  for (const double ratio : kSilhouetteRatios) {
+    const double big_b = ratio * big_a;
+    const double h = s.a - big_b;  // each cap's centre from S's centre
+    // The sides, 2 h long, at least min_side_ratio of a cap's diameter (the L2 check).
+    if (2 * h < options_.min_side_ratio * 2 * big_a) continue;
+    const double perimeter = kPi * std::sqrt((big_a * big_a + big_b * big_b) / 2);  // half
+    const int m = std::clamp(static_cast<int>(perimeter * (1 - 2 * kInnerRimMargin / kPi)), 8,
+                             kInnerRimPoints);
+    for (const double side : {1.0, -1.0}) {
+      // The near cap's centre is c + side h u; its inner rim bulges toward -side u.
+      const Vec2 near = c + u * (side * h);
+      int hit = 0, used = 0, control = 0, control_used = 0;
+      for (int k = 0; k < m; ++k) {
+        const double t = kInnerRimMargin + (kPi - 2 * kInnerRimMargin) * (k + 0.5) / m;
+        const Vec2 p = near + n * (big_a * std::cos(t)) - u * (side * big_b * std::sin(t));
+        // Only where S's own edgels cannot count for the rim.
+        if (SilhouetteGap(s, p) < kInnerRimClearance) continue;
+        ++used;
+        hit += EdgeNear(edges_, width_, height_, p) ? 1 : 0;
+        // The control: the same rim moved off itself both ways along its normal. A rim among
+        // edgels everywhere (texture) covers them as well as itself.
+        const Vec2 tangent = n * (-big_a * std::sin(t)) - u * (side * big_b * std::cos(t));
+        const Vec2 off = Normalized(Vec2{-tangent.y, tangent.x}) * kInnerRimControl;
+        for (const Vec2 q : {p + off, p - off}) {
+          // A control point near S would count S's edgels.
+          if (SilhouetteGap(s, q) < kInnerRimClearance) continue;
+          ++control_used;
+          control += EdgeNear(edges_, width_, height_, q) ? 1 : 0;
+        }
+      }
+      if (used < kMinInnerRimSamples) continue;
+      const double sup = static_cast<double>(hit) / used;
+      const double ctl = control_used > 0 ? static_cast<double>(control) / control_used : 0.0;
+      if (sup - ctl < options_.min_inner_contrast) continue;
+      if (sup > best) {
+        best = sup;
+        best_b = big_b;
+        best_side = side;
+        best_m = used;
+      }
+    }
+  }
+  if (best < options_.min_inner_support) return;
+  const double h = s.a - best_b;
+  Ellipse cap0;
+  cap0.a = big_a;
+  cap0.b = best_b;
+  cap0.angle = std::fmod(s.angle + kHalfPi, kPi);
+  Ellipse cap1 = cap0;
+  const Vec2 p0 = c + u * (best_side * h), p1 = c - u * (best_side * h);
+  cap0.cx = p0.x;
+  cap0.cy = p0.y;
+  cap1.cx = p1.x;
+  cap1.cy = p1.y;
+  // The near cap's face is one flat disc: no edgels inside (a printed ring's hole is an
+  // ellipse's inner rim too, but its near half crosses the face).
+  {
+    std::array<Vec2, kCapFacePoints> face;
+    for (int i = 0; i < kCapFacePoints; ++i) {
+      face[i] = EllipsePoint(cap0, kCurveTwoPi * i / kCapFacePoints);
+    }
+    if (InteriorEdgeFraction(edges_, width_, height_, face, kCapFaceShrink) >
+        options_.max_cap_face_edges) {
+      return;
+    }
+  }
+  const double interior = options_.max_interior_edges < 1 ? Interior(edges_, width_, height_, cap0,
+                                                                     cap1, options_.interior_shrink)
+                                                          : -1.0;
+  if (interior > options_.max_interior_edges) return;
+  // The silhouette's supported perimeter and the inner rim's supported samples.
+  const double sig = g.ellipse_score(e) + best * best_m;
+  const CylinderId id = store_.Append(
+      CylinderKind::kSilhouette, cap0, cap1, e, CylinderId::kInvalid, CylinderId::kInvalid,
+      CylinderId::kInvalid, 0.0f, static_cast<float>(best), static_cast<float>(sig));
   out.push_back(id);
 }
 

@@ -15,6 +15,16 @@
 //     from the near cap, the cylinder's silhouette there, must be covered by edgels
 //     (min_far_support). This is most of the lying cylinders and the standing ones whose
 //     bottom rim is hidden by the body.
+//  3. A short lying cylinder's silhouette (ours): when the sides are shorter
+//     than the caps are wide (a drum, a tin on its side), the silhouette -- two half caps
+//     joined by short sides -- is fitted as one ellipse S, elongated along the cylinder's
+//     axis. S alone is an ellipse; what makes it a cylinder is the near cap's inner rim, the
+//     half of the near cap that borders the body and lies inside S. The caps' axes follow
+//     from S: semi-major A = S.b across the axis, semi-minor B along it, the centres at
+//     +-(S.a - B) from S's centre on its major axis; B and the end that is near are the ones
+//     whose inner rim is best covered by edgels (min_inner_support), over the rim's middle
+//     (away from S, which it meets at the cap's vertices). Formed once per frame, when the
+//     ellipses are registered (before growth: it needs no junction).
 // sig = evidence in pixels (each cap's supported perimeter -- the ellipse's score, or the far
 // rim's supported samples; for two caps also both side lengths) x (1 - geometry /
 // (6 max_angle)), where
@@ -71,9 +81,32 @@ struct CylinderOptions {
   // false ones are as clean; below 1 it is measured and stored (else interior() is -1).
   double max_interior_edges = 1.0;
   double interior_shrink = 0.6;
+  // Way 3 on (see above).
+  bool silhouettes = true;
+  // Way 3: the near cap's inner rim has an edgel within 1 px along this fraction of its
+  // samples (the middle of the half rim, see kInnerRimMargin).
+  double min_inner_support = 0.6;
+  // Way 3: the rim's support exceeds that of control rims beside it (kInnerRimControl) by at
+  // least this much: in texture, edgels are everywhere.
+  double min_inner_contrast = 0.3;
+  // Way 3: S's b / a within these bounds. A silhouette of caps A x B joined by sides of 2 h
+  // has b / a = A / (h + B): a drum is nearly round (playground-seq's red drum reads
+  // 0.77-0.80), a longer cylinder has straight sides that no ellipse fits. Rounder
+  // silhouettes are spheres, whose shading terminator is a half ellipse like an inner rim:
+  // the 19 spheres of clutter fitted as ellipses read 0.86-0.99 (docs/RESULTS.md).
+  double min_silhouette_roundness = 0.75;
+  double max_silhouette_roundness = 0.85;
+  // Way 3: at most this fraction of the near cap's face (kCapFaceShrink) is edgels. The
+  // drum's faces on playground-seq hold none in 20 of 23 views (at most 0.1), the printed
+  // rings (letters O) that pass the other tests on the HOPE photos 0.07-0.25.
+  double max_cap_face_edges = 0.05;
+  // Way 3 on cap candidates too (EllipseOptions::cap_partial). Off: their lax partial test
+  // leaves a fit too loose to place the caps by (docs/RESULTS.md).
+  bool silhouettes_on_cap_candidates = false;
 };
 
-enum class CylinderKind : uint8_t { kTwoCaps = 0, kOneCap = 1 };
+enum class CylinderKind : uint8_t { kTwoCaps = 0, kOneCap = 1, kSilhouette = 2 };
+const char* CylinderKindName(CylinderKind kind);
 
 class CylinderStore {
  public:
@@ -86,13 +119,15 @@ class CylinderStore {
   CylinderKind kind(CylinderId c) const { return kind_[c.value]; }
   // The caps: cap 0 is an ellipse of the frame; cap 1 too for kTwoCaps, else predicted.
   const Ellipse& cap(CylinderId c, int k) const { return cap_[k][c.value]; }
-  // The grouper's ellipse index of each cap (cap 1 of kOneCap: CylinderId::kInvalid).
+  // The grouper's ellipse index of each cap (cap 1 of kOneCap: CylinderId::kInvalid; for
+  // kSilhouette, cap 0's index is the silhouette's ellipse and cap 1's kInvalid).
   uint32_t ellipse(CylinderId c, int k) const { return ellipse_[k][c.value]; }
   // The side lines (original line ids, see EJunctionStore): the E-junctions' lines;
   // kInvalid where a two-cap cylinder is joined by one line only.
   uint32_t side(CylinderId c, int k) const { return side_[k][c.value]; }
   float geometry(CylinderId c) const { return geometry_[c.value]; }
-  float far_support(CylinderId c) const { return far_support_[c.value]; }  // kOneCap only
+  // kOneCap: the far rim's support; kSilhouette: the inner rim's; kTwoCaps: 1.
+  float far_support(CylinderId c) const { return far_support_[c.value]; }
   float sig(CylinderId c) const { return sig_[c.value]; }
   // InteriorEdgeFraction of the outline; -1 when not measured (max_interior_edges 1).
   float interior(CylinderId c) const { return interior_[c.value]; }
@@ -135,6 +170,9 @@ class CylinderFormer {
   // A new collinearity lengthens the side chains through it: their E-junctions are tried
   // again (a cylinder with the longer sides masks the shorter one).
   void OnCollinearity(const LineGrouper& g, CollinearityId c, std::vector<CylinderId>& out);
+  // Way 3 (CylinderOptions::silhouettes) over all registered ellipses; once per frame, before
+  // growth. New cylinders go to `out` (cleared first).
+  void OnEllipses(const LineGrouper& g, std::vector<CylinderId>& out);
   const CylinderStore& cylinders() const { return store_; }
   CylinderStore& mutable_cylinders() { return store_; }
 
@@ -142,6 +180,7 @@ class CylinderFormer {
   void Consider(const LineGrouper& g, EJunctionId j, std::vector<CylinderId>& out);
   void TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId b, std::vector<CylinderId>& out);
   void TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId b, std::vector<CylinderId>& out);
+  void TrySilhouette(const LineGrouper& g, uint32_t e, std::vector<CylinderId>& out);
   // The L2 angle and length checks for caps whose vertices match as va[k] -> vb[k]; returns
   // the sum of the six angles, or a negative value when a check fails.
   double Geometry(const std::array<Vec2, 2>& va, const std::array<Vec2, 2>& vb, Vec2 axis_a,

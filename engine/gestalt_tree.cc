@@ -27,6 +27,7 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   cubes_.Prepare(options.cubes, edge_map_.data(), w, h);
   cylinders_.Prepare(options.cylinders, edge_map_.data(), w, h, gradient);
   cones_.Prepare(options.cones, edge_map_.data(), w, h, gradient);
+  silhouettes_done_ = false;
 }
 
 void GestaltTree::Reserve(const GestaltCapacity& c) {
@@ -127,6 +128,14 @@ const LineGroupingSummary& GestaltTree::Run(const Budget& budget, const GestaltO
   CylinderStore& cylinders = cylinders_.mutable_cylinders();
   for (uint32_t k = 0; k < cylinders.Size(); ++k) {
     cylinders.set_claimed_by_cube(CylinderId(k), CylinderId::kInvalid);
+  }
+  if (!silhouettes_done_) {
+    // Way 3 of cylinders needs the ellipses alone: formed before the first growth step.
+    silhouettes_done_ = true;
+    cylinders_.OnEllipses(grouper_, new_cylinders_);
+    if (observer) {
+      for (const CylinderId id : new_cylinders_) observer({GestaltType::kCylinder, id.value});
+    }
   }
   const LineGroupingSummary& s = grouper_.Run(budget, chain);
   // Line-ownership masking of the closures found so far (reference 5).

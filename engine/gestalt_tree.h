@@ -170,6 +170,7 @@ class GestaltTree {
   std::vector<CubeId> new_cubes_;
   std::vector<CylinderId> new_cylinders_;
   std::vector<uint8_t> weak_cylinders_;  // per cylinder: stands on a cap candidate
+  bool silhouettes_done_ = false;        // cylinders' way 3 ran for this frame
   std::vector<ConeId> new_cones_;
 };
 

@@ -222,7 +222,7 @@ nlohmann::json ShapesJson(const GestaltTree& tree) {
         {{"type", "cylinder"},
          {"score", cyl.sig(id)},
          {"outline", PointsJson(cyl.Outline(id))},
-         {"kind", cyl.kind(id) == CylinderKind::kTwoCaps ? "two_caps" : "one_cap"},
+         {"kind", CylinderKindName(cyl.kind(id))},
          {"cylinder_id", i},
          {"parts",
           {{"ellipses", {ellipse_json(cyl.ellipse(id, 0)), ellipse_json(cyl.ellipse(id, 1))}},
@@ -290,7 +290,7 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
   nlohmann::json cs = nlohmann::json::array();
   for (uint32_t i = 0; i < cyl.Size(); ++i) {
     const CylinderId id(i);
-    cs.push_back({{"kind", cyl.kind(id) == CylinderKind::kTwoCaps ? "two_caps" : "one_cap"},
+    cs.push_back({{"kind", CylinderKindName(cyl.kind(id))},
                   {"caps", {EllipseJson(cyl.cap(id, 0)), EllipseJson(cyl.cap(id, 1))}},
                   {"geometry", Round2(cyl.geometry(id))},
                   {"far_support", Round2(cyl.far_support(id))},

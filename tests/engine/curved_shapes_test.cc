@@ -28,9 +28,9 @@ constexpr double kPi = 3.14159265358979323846;
 const cv::Size kSize(320, 260);
 
 struct Frame {
-  explicit Frame(const cv::Mat& gray, uint64_t seed = 1) {
+  explicit Frame(const cv::Mat& gray, uint64_t seed = 1) : Frame(gray, GestaltOptions{}, seed) {}
+  Frame(const cv::Mat& gray, GestaltOptions o, uint64_t seed = 1) {
     RunLowLevelSerial(ViewOfMat(gray), LowLevelOptions{}, low_level);
-    GestaltOptions o;
     o.lines.seed = seed;
     tree.Prepare(low_level, o);
   }
@@ -163,6 +163,94 @@ TEST(Cylinders, CapPolygonIsNoBoxSilhouette) {
   ASSERT_GE(f.low_level.ellipses().Size(), 1u);
   f.tree.Run(Budget::Cycles(kManyCycles));
   EXPECT_EQ(UnmaskedCubes(f.tree), 0u);
+}
+
+uint32_t UnmaskedOfKind(const CylinderStore& c, CylinderKind kind) {
+  uint32_t n = 0;
+  for (uint32_t i = 0; i < c.Size(); ++i) {
+    n += !c.masked(CylinderId(i)) && c.kind(CylinderId(i)) == kind ? 1 : 0;
+  }
+  return n;
+}
+
+// A short lying cylinder (a drum): its caps are wider than its sides are long, and its
+// silhouette is fitted as one ellipse S elongated along the axis; the near cap, a shade
+// lighter than the body, shows its inner rim inside S (way 3 of engine/cylinders.h). The
+// ellipse stage fits S on the rendered drums of playground-seq, not on this drawing (the inner
+// rim's ends break S's arcs), so S is given to the tree as the frame's one ellipse.
+const Ellipse kDrumSilhouette{160, 130, 30, 24, 24 * kPi / 180};
+
+struct GivenSilhouette {
+  GivenSilhouette(cv::Mat img, const GestaltOptions& options = {}) {
+    cv::GaussianBlur(img, img, cv::Size(0, 0), 0.7);  // as a render
+    AddGaussianNoise(img, 2.0, 3);
+    RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, low_level);
+    const Ellipse& s = kDrumSilhouette;
+    const double perimeter = 2 * kPi * std::sqrt((s.a * s.a + s.b * s.b) / 2);
+    ellipses.Append(s, 1.0f, 1.0f, static_cast<float>(perimeter), 0.3f, {});
+    tree.Prepare(low_level.lines(), low_level.segments(), low_level.summary(), options, &ellipses,
+                 low_level.edge_map());
+    tree.Run(Budget::Cycles(kManyCycles));
+  }
+  LowLevelFrame low_level;
+  EllipseStore ellipses;
+  GestaltTree tree;
+};
+
+cv::Mat DrawDrum(uint8_t cap_value) {
+  const Ellipse& s = kDrumSilhouette;
+  cv::Mat img = FlatImage(kSize, 200);
+  FillPolygon(img, EllipsePoints(s), 80);
+  // The near cap: A = s.b across the axis, B = 20 px along it, at s.a - B from the centre.
+  const Vec2 u = EllipseAxis(s);
+  const Ellipse cap{s.cx + 10 * u.x, s.cy + 10 * u.y, s.b, 20, s.angle + kPi / 2};
+  cv::Mat outer = cv::Mat::zeros(kSize, CV_8U), inner = outer.clone();
+  FillPolygon(outer, EllipsePoints(s), 255);
+  FillPolygon(inner, EllipsePoints(cap), 255);
+  img.setTo(cv::Scalar(cap_value), outer & inner);
+  return img;
+}
+
+TEST(Cylinders, DrumIsFoundByItsSilhouette) {
+  const GivenSilhouette drum(DrawDrum(100));
+  const CylinderStore& c = drum.tree.cylinders();
+  EXPECT_EQ(UnmaskedOfKind(c, CylinderKind::kSilhouette), 1u);
+  EXPECT_GE(BestCylinderIoU(drum.tree, EllipsePoints(kDrumSilhouette)), kMinIoU);
+  for (uint32_t i = 0; i < c.Size(); ++i) {
+    if (c.kind(CylinderId(i)) != CylinderKind::kSilhouette) continue;
+    const Ellipse& near = c.cap(CylinderId(i), 0);
+    EXPECT_NEAR(near.a, kDrumSilhouette.b, 1e-9);  // the caps' width is S's
+    EXPECT_NEAR(near.b, 20, 2.5);                  // within a step of the B / A grid
+    EXPECT_GT(Dot(Vec2{near.cx - kDrumSilhouette.cx, near.cy - kDrumSilhouette.cy},
+                  EllipseAxis(kDrumSilhouette)),
+              0);  // the lighter end is near
+  }
+  // The same silhouette without the inner rim is an ellipse alone; with way 3 off, no
+  // silhouette cylinder.
+  cv::Mat plain = FlatImage(kSize, 200);
+  FillPolygon(plain, EllipsePoints(kDrumSilhouette), 80);
+  EXPECT_EQ(Unmasked(GivenSilhouette(plain).tree.cylinders()), 0u);
+  GestaltOptions off;
+  off.cylinders.silhouettes = false;
+  EXPECT_EQ(UnmaskedOfKind(GivenSilhouette(DrawDrum(100), off).tree.cylinders(),
+                           CylinderKind::kSilhouette),
+            0u);
+}
+
+// The drum's outline and inner rim with a hole printed on the near cap's face (as a letter O
+// of the photos' print, whose hole's far half is an inner rim and whose near half crosses the
+// face): the face must hold no edgels. (A drum with print on its cap is missed by way 3.)
+TEST(Cylinders, PrintOnTheCapFaceIsNoDrum) {
+  const Ellipse& s = kDrumSilhouette;
+  const Vec2 u = EllipseAxis(s);
+  cv::Mat img = DrawDrum(100);
+  FillPolygon(img, EllipsePoints(Ellipse{s.cx + 10 * u.x, s.cy + 10 * u.y, 9, 7, s.angle}), 120);
+  EXPECT_EQ(UnmaskedOfKind(GivenSilhouette(img).tree.cylinders(), CylinderKind::kSilhouette), 0u);
+  GestaltOptions no_face_test;
+  no_face_test.cylinders.max_cap_face_edges = 1;
+  EXPECT_EQ(UnmaskedOfKind(GivenSilhouette(img, no_face_test).tree.cylinders(),
+                           CylinderKind::kSilhouette),
+            1u);  // what the face test removes
 }
 
 TEST(Cylinders, EllipseAloneIsNoCylinder) {
