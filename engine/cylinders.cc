@@ -15,6 +15,12 @@ constexpr double kFarRimSteps = 48;
 constexpr double kFarRimScales[] = {1.0, 0.85, 0.7};
 constexpr int kFarRimPoints = 192;  // samples of the half rim at most (a rim of 380 px)
 constexpr int kOutlinePoints = 32;  // per cap: the hull is within 0.5 % of the true curve
+// Body shading (CylinderOptions::min_body_shading): cross lines at these fractions of the way
+// from the near cap's centre to the far one's (the cap's own face and the far rim's shadow
+// left out), over this fraction of the cap's semi-major axis either side of the axis (the
+// silhouette's edgels and their 2 px gradient support left out for caps of a >= 6 px).
+constexpr double kShadingStations[] = {0.25, 0.4, 0.55, 0.7};
+constexpr double kShadingWidth = 0.6;
 // Way 3: the near cap's inner rim is sampled over its half's middle, this far (rad) from each
 // vertex: near the vertices it runs within a pixel of the silhouette, whose edgels would
 // count for it (at 30 degrees from a vertex of a cap with B / A = 0.8 it is 1.3 px inside
@@ -69,6 +75,40 @@ double Interior(const uint8_t* edges, int width, int height, const Ellipse& a, c
   return InteriorEdgeFraction(edges, width, height, std::span<const Vec2>(h.data(), n), shrink);
 }
 
+// The body's shading (engine/ellipses.h EdgeMapView units: 128 per grey level per pixel of a
+// ramp): the mean |gradient| across the axis (along u) and along it, over the body, on cross
+// lines at kShadingStations of the way from `near` to `far`, each over the middle
+// kShadingWidth of the caps' width, edge pixels left out. A curved body shades across its
+// axis and, a ruled surface, not along it; a box's flat face is evenly lit (noise only, the
+// same both ways) and texture has gradients both ways. {-1, -1} without a gradient or samples.
+struct Shading {
+  double across = -1, along = -1;
+};
+Shading BodyShading(const EdgeMapView& g, const Ellipse& near, const Ellipse& far, Vec2 u) {
+  if (g.gx == nullptr) return {};
+  const Vec2 cn{near.cx, near.cy}, cf{far.cx, far.cy};
+  const Vec2 n{-u.y, u.x};
+  double across = 0, along = 0;
+  int count = 0;
+  for (const double f : kShadingStations) {
+    const Vec2 m = cn + (cf - cn) * f;
+    const double half = kShadingWidth * near.a;
+    for (double x = -half; x <= half; x += 1.0) {
+      const Vec2 p = m + u * x;
+      const long px = RoundToPixel(p.x), py = RoundToPixel(p.y);
+      if (px < 0 || py < 0 || px >= g.width || py >= g.height) continue;
+      const std::size_t i = static_cast<std::size_t>(py) * static_cast<std::size_t>(g.width) +
+                            static_cast<std::size_t>(px);
+      if (g.state[i] == kEdgePixelState) continue;
+      across += std::abs(g.gx[i] * u.x + g.gy[i] * u.y);
+      along += std::abs(g.gx[i] * n.x + g.gy[i] * n.y);
+      ++count;
+    }
+  }
+  if (count == 0) return {};
+  return {across / count, along / count};
+}
+
 }  // namespace
 
 const char* CylinderKindName(CylinderKind kind) {
@@ -94,6 +134,7 @@ void CylinderStore::Clear() {
   far_support_.clear();
   interior_.clear();
   polarity_.clear();
+  shading_.clear();
   sig_.clear();
   masked_by_.clear();
   claimed_by_cube_.clear();
@@ -110,6 +151,7 @@ void CylinderStore::Reserve(std::size_t n) {
   far_support_.reserve(n);
   interior_.reserve(n);
   polarity_.reserve(n);
+  shading_.reserve(n);
   sig_.reserve(n);
   masked_by_.reserve(n);
   claimed_by_cube_.reserve(n);
@@ -130,6 +172,7 @@ CylinderId CylinderStore::Append(CylinderKind kind, const Ellipse& cap0, const E
   far_support_.push_back(far_support);
   interior_.push_back(0.0f);
   polarity_.push_back(1.0f);
+  shading_.push_back(-1.0f);
   sig_.push_back(sig);
   masked_by_.push_back(CylinderId());
   claimed_by_cube_.push_back(CylinderId::kInvalid);
@@ -148,10 +191,10 @@ std::vector<Vec2> CylinderStore::Outline(CylinderId c) const {
 }
 
 std::vector<std::size_t> CylinderStore::ColumnSizes() const {
-  return {kind_.size(),        cap_[0].size(),         cap_[1].size(),   ellipse_[0].size(),
-          ellipse_[1].size(),  side_[0].size(),        side_[1].size(),  geometry_.size(),
-          far_support_.size(), interior_.size(),       polarity_.size(), sig_.size(),
-          masked_by_.size(),   claimed_by_cube_.size()};
+  return {kind_.size(),        cap_[0].size(),    cap_[1].size(),         ellipse_[0].size(),
+          ellipse_[1].size(),  side_[0].size(),   side_[1].size(),        geometry_.size(),
+          far_support_.size(), interior_.size(),  polarity_.size(),       shading_.size(),
+          sig_.size(),         masked_by_.size(), claimed_by_cube_.size()};
 }
 
 void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edges, int width,
@@ -427,6 +470,13 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
     rim_half(cap, dir * -1.0);
   }
   if (polarity.consistency() < options_.min_polarity) return;
+  // A curved body under any light that is not head-on shades across its axis and not along
+  // it; a box's flat face does neither, print both (see CylinderOptions::min_body_shading).
+  const Shading shading = BodyShading(gradient_, cap, far, axis);
+  if (shading.across >= 0) {
+    if (g.ellipse_cap_only(e) && shading.across < options_.min_body_shading) return;
+    if (g.ellipse_strip(e) && shading.along > options_.max_shading_along * shading.across) return;
+  }
   const double rim = support * kPi * std::sqrt((far.a * far.a + far.b * far.b) / 2);
   // Only the caps count: the sides are bounded by the search, not measured.
   const double evidence = g.ellipse_score(e) + rim;
@@ -437,6 +487,7 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
   store_.set_interior(id, static_cast<float>(interior));
   store_.set_polarity(
       id, options_.min_polarity > 0 ? static_cast<float>(polarity.consistency()) : -1.0f);
+  store_.set_shading(id, static_cast<float>(shading.across));
   out.push_back(id);
 }
 

@@ -72,6 +72,20 @@ struct CylinderOptions {
   // share of its edge samples or more. Off (0) by default: at 0.8 it removed a third of the
   // true cylinders of playground-seq (shaded sides change sign; docs/RESULTS.md).
   double min_polarity = 0.0;
+  // Way 2 on a cap candidate (EllipseOptions::cap_partial or a strip): the body is shaded
+  // across its axis (BodyShading in the .cc: the mean gradient inside the body across the
+  // axis) by at least min_body_shading; on a strip (EllipseOptions::strips) also much less
+  // along it, at most max_shading_along of that. A box's thin top face over its front face
+  // passes for a flat cap over a body, and on a strip print passes for anything; a flat face
+  // is evenly lit and print has gradients every way, a cylinder's body is curved across its
+  // axis and straight along it. 55 is a ramp of 0.43 grey levels per pixel. On playground-seq
+  // with strips, the true one-cap cylinders on cap candidates read a median 82 across (10th
+  // percentile 68) and 0.33 along / across (90th percentile 0.5), the false ones 33 (75th
+  // percentile 40) and 0.95 (10th percentile 0.54); the false ones that strips add on the
+  // HOPE photos read 1.21 (10th percentile 0.67). The along test on all cap candidates cost
+  // 10 of HOPE's 39 cans (printed bodies; docs/RESULTS.md).
+  double min_body_shading = 55.0;
+  double max_shading_along = 0.6;
   // Masking: see above (as ConeOptions::mask_overlap).
   double mask_overlap = 0.3;
   bool one_cap = true;  // way 2 on (off: the reference's two-cap cylinders only)
@@ -134,6 +148,10 @@ class CylinderStore {
   // Polarity::consistency of way 2's silhouette; -1 when not measured (min_polarity 0).
   float polarity(CylinderId c) const { return polarity_[c.value]; }
   void set_polarity(CylinderId c, float v) { polarity_[c.value] = v; }
+  // Way 2: the body's shading across its axis (CylinderOptions::min_body_shading); -1 when
+  // not measured.
+  float shading(CylinderId c) const { return shading_[c.value]; }
+  void set_shading(CylinderId c, float v) { shading_[c.value] = v; }
   void set_interior(CylinderId c, float v) { interior_[c.value] = v; }
   CylinderId masked_by(CylinderId c) const { return masked_by_[c.value]; }
   bool masked(CylinderId c) const {
@@ -151,7 +169,7 @@ class CylinderStore {
   std::vector<CylinderKind> kind_;
   std::array<std::vector<Ellipse>, 2> cap_;
   std::array<std::vector<uint32_t>, 2> ellipse_, side_;
-  std::vector<float> geometry_, far_support_, interior_, polarity_, sig_;
+  std::vector<float> geometry_, far_support_, interior_, polarity_, shading_, sig_;
   std::vector<CylinderId> masked_by_;
   std::vector<uint32_t> claimed_by_cube_;
 };

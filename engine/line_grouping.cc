@@ -119,7 +119,7 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   ellipses_.clear();
   ellipse_ids_.clear();
   ellipse_scores_.clear();
-  ellipse_cap_only_.clear();
+  ellipse_flags_.clear();
   reported_ellipses_ = 0;
   if (ellipses != nullptr) {
     // The store ranks every reported ellipse before the cap candidates, so the first
@@ -131,7 +131,9 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
       ellipses_.push_back(ellipses->ellipse(id));
       ellipse_ids_.push_back(id);
       ellipse_scores_.push_back(ellipses->score(id));
-      ellipse_cap_only_.push_back(ellipses->cap_only(id) ? 1 : 0);
+      ellipse_flags_.push_back(
+          static_cast<uint8_t>((ellipses->cap_only(id) ? kEllipseCapOnly : 0) |
+                               (ellipses->arcs(id).empty() ? kEllipseStrip : 0)));
       if (!ellipses->cap_only(id)) ++reported_ellipses_;
     }
   }
@@ -235,7 +237,7 @@ void LineGrouper::Reserve(const LineGroupingCapacity& c) {
   ellipses_.reserve(c.ellipses);
   ellipse_ids_.reserve(c.ellipses);
   ellipse_scores_.reserve(c.ellipses);
-  ellipse_cap_only_.reserve(c.ellipses);
+  ellipse_flags_.reserve(c.ellipses);
   ellipse_rank_.reserve(c.ellipses);
   ellipse_growing_.reserve(c.ellipses);
   ejct_.Reserve(c.e_junctions, n, c.ellipses);

@@ -177,7 +177,9 @@ class LineGrouper {
   float ellipse_score(uint32_t e) const { return ellipse_scores_[e]; }
   // A cap candidate (EllipseOptions::cap_partial): for the cylinder formers only. The
   // reported ellipses come first: 0 .. reported_ellipse_count() - 1.
-  bool ellipse_cap_only(uint32_t e) const { return ellipse_cap_only_[e] != 0; }
+  bool ellipse_cap_only(uint32_t e) const { return (ellipse_flags_[e] & kEllipseCapOnly) != 0; }
+  // A strip (EllipseOptions::strips): fitted between two lines, with no arcs.
+  bool ellipse_strip(uint32_t e) const { return (ellipse_flags_[e] & kEllipseStrip) != 0; }
   uint32_t reported_ellipse_count() const { return reported_ellipses_; }
   // The piece of an original line at its end (0 = START: the original itself; 1 = END: the
   // last piece of its split chain).
@@ -249,7 +251,8 @@ class LineGrouper {
   std::vector<Ellipse> ellipses_;
   std::vector<EllipseId> ellipse_ids_;
   std::vector<float> ellipse_scores_;
-  std::vector<uint8_t> ellipse_cap_only_;
+  static constexpr uint8_t kEllipseCapOnly = 1, kEllipseStrip = 2;
+  std::vector<uint8_t> ellipse_flags_;  // per registered ellipse: kEllipseCapOnly | kEllipseStrip
   uint32_t reported_ellipses_ = 0;
   uint32_t ellipse_base_ = 0;           // search-line id of ellipse 0's first search line
   std::vector<uint32_t> ellipse_rank_;  // registered ellipses; the first active_ellipses_ grow

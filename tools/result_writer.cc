@@ -296,6 +296,7 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"far_support", Round2(cyl.far_support(id))},
                   {"interior_edges", Round2(cyl.interior(id))},
                   {"polarity", Round2(cyl.polarity(id))},
+                  {"shading", Round2(cyl.shading(id))},
                   {"sig", cyl.sig(id)},
                   {"masked_by", IdOrNullJson(cyl.masked_by(id))},
                   {"claimed_by_cube", IdOrNullJson(CubeId(cyl.claimed_by_cube(id)))}});

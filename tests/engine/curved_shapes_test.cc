@@ -5,6 +5,7 @@
 // give the same shapes; more cycles never lose a shape.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <opencv2/imgproc.hpp>
@@ -87,11 +88,13 @@ cv::Mat DrawCylinder(const Ellipse& near, const Ellipse& far, uint8_t body, uint
   return img;
 }
 
-double BestCylinderIoU(const GestaltTree& tree, const std::vector<cv::Point2d>& truth) {
+// Over the unmasked cylinders (all of them with `masked_too`).
+double BestCylinderIoU(const GestaltTree& tree, const std::vector<cv::Point2d>& truth,
+                       bool masked_too = false) {
   double best = 0;
   const CylinderStore& c = tree.cylinders();
   for (uint32_t i = 0; i < c.Size(); ++i) {
-    if (c.masked(CylinderId(i))) continue;
+    if (!masked_too && c.masked(CylinderId(i))) continue;
     best = std::max(best, IoU(truth, c.Outline(CylinderId(i))));
   }
   return best;
@@ -180,14 +183,17 @@ uint32_t UnmaskedOfKind(const CylinderStore& c, CylinderKind kind) {
 // rim's ends break S's arcs), so S is given to the tree as the frame's one ellipse.
 const Ellipse kDrumSilhouette{160, 130, 30, 24, 24 * kPi / 180};
 
-struct GivenSilhouette {
-  GivenSilhouette(cv::Mat img, const GestaltOptions& options = {}) {
-    cv::GaussianBlur(img, img, cv::Size(0, 0), 0.7);  // as a render
+// The frame of `img` (blurred and noisy as a render) with `given` as its one ellipse, in
+// place of the ellipse stage's; a cap candidate with no arcs is a strip (EllipseOptions).
+struct GivenEllipse {
+  GivenEllipse(cv::Mat img, const Ellipse& given, bool cap_only,
+               const GestaltOptions& options = {}) {
+    cv::GaussianBlur(img, img, cv::Size(0, 0), 0.7);
     AddGaussianNoise(img, 2.0, 3);
     RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, low_level);
-    const Ellipse& s = kDrumSilhouette;
-    const double perimeter = 2 * kPi * std::sqrt((s.a * s.a + s.b * s.b) / 2);
-    ellipses.Append(s, 1.0f, 1.0f, static_cast<float>(perimeter), 0.3f, {});
+    const double perimeter = 2 * kPi * std::sqrt((given.a * given.a + given.b * given.b) / 2);
+    ellipses.set_cap_only(
+        ellipses.Append(given, 1.0f, 1.0f, static_cast<float>(perimeter), 0.3f, {}), cap_only);
     tree.Prepare(low_level.lines(), low_level.segments(), low_level.summary(), options, &ellipses,
                  low_level.edge_map());
     tree.Run(Budget::Cycles(kManyCycles));
@@ -195,6 +201,11 @@ struct GivenSilhouette {
   LowLevelFrame low_level;
   EllipseStore ellipses;
   GestaltTree tree;
+};
+
+struct GivenSilhouette : GivenEllipse {
+  explicit GivenSilhouette(cv::Mat img, const GestaltOptions& options = {})
+      : GivenEllipse(std::move(img), kDrumSilhouette, false, options) {}
 };
 
 cv::Mat DrawDrum(uint8_t cap_value) {
@@ -251,6 +262,50 @@ TEST(Cylinders, PrintOnTheCapFaceIsNoDrum) {
   EXPECT_EQ(UnmaskedOfKind(GivenSilhouette(img, no_face_test).tree.cylinders(),
                            CylinderKind::kSilhouette),
             1u);  // what the face test removes
+}
+
+// A standing cylinder seen from low, its top cap a strip (EllipseOptions::strips, given here
+// as the frame's one cap candidate with no arcs), its body shaded across as a lit curved
+// surface. The same outline with a flat, evenly lit body is a box's thin top over its front
+// face: no cylinder stands on that strip (CylinderOptions::min_body_shading,
+// max_shading_along).
+const Ellipse kThinTop{160, 70, 14, 2.2, 0};
+
+cv::Mat DrawThinTopped(bool shaded, std::vector<cv::Point2d>& truth) {
+  const Ellipse& top = kThinTop;
+  const Ellipse bottom{160, 150, 14, 2.6, 0};
+  cv::Mat img = FlatImage(kSize, 150);
+  std::vector<cv::Point2d> both = EllipsePoints(top);
+  for (const auto& p : EllipsePoints(bottom)) both.push_back(p);
+  truth = Hull(both);
+  cv::Mat mask = cv::Mat::zeros(kSize, CV_8U);
+  FillPolygon(mask, truth, 255);
+  for (int y = 0; y < kSize.height; ++y) {
+    for (int x = 0; x < kSize.width; ++x) {
+      if (mask.at<uint8_t>(y, x) == 0) continue;
+      // Lambert shading of the normal at this x under a light 30 degrees off the view.
+      const double t = std::clamp((x - top.cx) / top.a, -1.0, 1.0);
+      const double lambert = std::max(0.0, std::cos(std::asin(t) - kPi / 6));
+      img.at<uint8_t>(y, x) = static_cast<uint8_t>(shaded ? 30 + 70 * lambert : 80);
+    }
+  }
+  FillPolygon(img, EllipsePoints(top), 230);
+  return img;
+}
+
+TEST(Cylinders, StripCapOnAShadedBodyOnly) {
+  std::vector<cv::Point2d> truth;
+  const GivenEllipse shaded(DrawThinTopped(true, truth), kThinTop, true);
+  EXPECT_GE(BestCylinderIoU(shaded.tree, truth), kMinIoU);
+  const GivenEllipse flat(DrawThinTopped(false, truth), kThinTop, true);
+  EXPECT_LT(BestCylinderIoU(flat.tree, truth, true), 0.5);
+  // Without the shading tests the flat body makes a cylinder hypothesis (masked here, as
+  // its place is a cube's).
+  GestaltOptions lax;
+  lax.cylinders.min_body_shading = 0;
+  lax.cylinders.max_shading_along = 1e9;
+  const GivenEllipse flat_lax(DrawThinTopped(false, truth), kThinTop, true, lax);
+  EXPECT_GE(BestCylinderIoU(flat_lax.tree, truth, true), kMinIoU);
 }
 
 TEST(Cylinders, EllipseAloneIsNoCylinder) {
