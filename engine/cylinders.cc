@@ -109,6 +109,14 @@ Shading BodyShading(const EdgeMapView& g, const Ellipse& near, const Ellipse& fa
   return {across / count, along / count};
 }
 
+// Does a cylinder on the registered ellipse e pass the shading tests (CylinderOptions::
+// min_body_shading, max_shading_along) with the body's shading s?
+bool ShadedEnough(const LineGrouper& g, uint32_t e, const Shading& s, const CylinderOptions& o) {
+  if (s.across < 0) return true;  // not measured (no gradient)
+  if (g.ellipse_cap_only(e) && s.across < o.min_body_shading) return false;
+  return !(g.ellipse_strip(e) && s.along > o.max_shading_along * s.across);
+}
+
 }  // namespace
 
 const char* CylinderKindName(CylinderKind kind) {
@@ -339,6 +347,15 @@ void CylinderFormer::TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId
   const std::array<Vec2, 2> pb = {EllipseVertex(cb, vb), EllipseVertex(cb, 1 - vb)};
   const double geometry = Geometry(pa, pb, EllipseAxis(ca), EllipseAxis(cb), ca.a, cb.a);
   if (geometry < 0) return;
+  // A strip cap needs a shaded body, as in way 2 (asked of strips only: on the cap candidates
+  // of arcs, two caps are evidence enough -- the test cost 2 of playground's 34 cylinders and
+  // 1 of clutter's 31; docs/RESULTS.md).
+  if (g.ellipse_strip(ea) || g.ellipse_strip(eb)) {
+    const Shading shading = BodyShading(gradient_, ca, cb, EllipseAxis(ca));
+    if (!ShadedEnough(g, ea, shading, options_) || !ShadedEnough(g, eb, shading, options_)) {
+      return;
+    }
+  }
   // Measured only when asked for: the hull can hold 10^5 pixels.
   const double interior = options_.max_interior_edges < 1
                               ? Interior(edges_, width_, height_, ca, cb, options_.interior_shrink)
@@ -473,10 +490,7 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
   // A curved body under any light that is not head-on shades across its axis and not along
   // it; a box's flat face does neither, print both (see CylinderOptions::min_body_shading).
   const Shading shading = BodyShading(gradient_, cap, far, axis);
-  if (shading.across >= 0) {
-    if (g.ellipse_cap_only(e) && shading.across < options_.min_body_shading) return;
-    if (g.ellipse_strip(e) && shading.along > options_.max_shading_along * shading.across) return;
-  }
+  if (!ShadedEnough(g, e, shading, options_)) return;
   const double rim = support * kPi * std::sqrt((far.a * far.a + far.b * far.b) / 2);
   // Only the caps count: the sides are bounded by the search, not measured.
   const double evidence = g.ellipse_score(e) + rim;

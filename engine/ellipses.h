@@ -99,12 +99,14 @@ struct EllipseOptions {
   // caps, a = 9 px and b = 1.7 px, have a perimeter of 41 px) and the coverage (see
   // EllipseFinder::Run). A long thin bar gives no strip: its ellipse is flatter than
   // min_axis_ratio.
-  // Off by default. At this scale a box's thin top face is the same strip, with the same
-  // support: on playground-seq, reported strips raise the ellipses' recall from 0.56 to 0.84
-  // but precision falls from 0.66 to 0.18; as cap candidates (strips_reported off) they add
-  // 40 true and 57 false cylinders at 35000 cycles, most of the false ones on boxes
-  // (docs/RESULTS.md, "Ellipses").
-  bool strips = false;
+  // On, as cap candidates only (strips_reported off). At this scale a box's thin top face is
+  // the same strip, with the same support: on playground-seq, reported strips raise the
+  // ellipses' recall from 0.56 to 0.84 but precision falls from 0.66 to 0.18. As cap
+  // candidates, a cylinder on a strip needs a body shaded across its axis and not along it
+  // (CylinderOptions::min_body_shading, max_shading_along): then they add 39 true and 5 false
+  // cylinders on playground-seq at 35000 cycles, and 18 false ones on the HOPE photos
+  // (docs/RESULTS.md, "Flat caps from pairs of lines").
+  bool strips = true;
   bool strips_reported = false;     // strips are reported ellipses, not only cap candidates
   float strip_max_angle = 0.1f;     // radians (5.7 degrees): the two halves of a rim are mirror
                                     // images, so their chords are parallel up to edgel noise

@@ -434,6 +434,7 @@ TEST(RunLowLevelSerial, FlatCapIsAStripOfTwoLines) {
   LowLevelFrame frame;
   RunLowLevelSerial(ViewOfMat(image), strips, frame);
   LowLevelOptions off;
+  off.ellipses.strips = false;
   LowLevelFrame without;
   RunLowLevelSerial(ViewOfMat(image), off, without);
   SCOPED_TRACE("top " + Str(top) + "; caps " + Describe(CapCandidates(frame)) +
