@@ -598,6 +598,7 @@ void CylinderFormer::TrySilhouette(const LineGrouper& g, uint32_t e, std::vector
   const CylinderId id = store_.Append(
       CylinderKind::kSilhouette, cap0, cap1, e, CylinderId::kInvalid, CylinderId::kInvalid,
       CylinderId::kInvalid, 0.0f, static_cast<float>(best), static_cast<float>(sig));
+  store_.set_interior(id, static_cast<float>(interior));
   out.push_back(id);
 }
 

@@ -83,7 +83,8 @@ struct CylinderOptions {
   // percentile 68) and 0.33 along / across (90th percentile 0.5), the false ones 33 (75th
   // percentile 40) and 0.95 (10th percentile 0.54); the false ones that strips add on the
   // HOPE photos read 1.21 (10th percentile 0.67). The along test on all cap candidates cost
-  // 10 of HOPE's 39 cans (printed bodies; docs/RESULTS.md).
+  // 10 of HOPE's 39 cans (printed bodies; docs/RESULTS.md). Way 1 asks both tests of a
+  // cylinder with a strip cap (not of the arcs' cap candidates: two caps are evidence enough).
   double min_body_shading = 55.0;
   double max_shading_along = 0.6;
   // Masking: see above (as ConeOptions::mask_overlap).
@@ -110,9 +111,10 @@ struct CylinderOptions {
   // the 19 spheres of clutter fitted as ellipses read 0.86-0.99 (docs/RESULTS.md).
   double min_silhouette_roundness = 0.75;
   double max_silhouette_roundness = 0.85;
-  // Way 3: at most this fraction of the near cap's face (kCapFaceShrink) is edgels. The
-  // drum's faces on playground-seq hold none in 20 of 23 views (at most 0.1), the printed
-  // rings (letters O) that pass the other tests on the HOPE photos 0.07-0.25.
+  // Way 3: at most this fraction of the near cap's face (kCapFaceShrink) is edgels. In a run
+  // before the control rims followed the rim's normal, the drum's faces on playground-seq
+  // held none in 20 of 23 views (at most 0.1), the printed rings (letters O) that passed the
+  // other tests on the HOPE photos 0.07-0.25.
   double max_cap_face_edges = 0.05;
   // Way 3 on cap candidates too (EllipseOptions::cap_partial). Off: their lax partial test
   // leaves a fit too loose to place the caps by (docs/RESULTS.md).
