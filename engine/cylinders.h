@@ -108,7 +108,8 @@ struct CylinderOptions {
   // has b / a = A / (h + B): a drum is nearly round (playground-seq's red drum reads
   // 0.77-0.80), a longer cylinder has straight sides that no ellipse fits. Rounder
   // silhouettes are spheres, whose shading terminator is a half ellipse like an inner rim:
-  // the 19 spheres of clutter fitted as ellipses read 0.86-0.99 (docs/RESULTS.md).
+  // the 19 false silhouettes on clutter's reported ellipses, spheres, read above 0.85
+  // (docs/RESULTS.md).
   double min_silhouette_roundness = 0.75;
   double max_silhouette_roundness = 0.85;
   // Way 3: at most this fraction of the near cap's face (kCapFaceShrink) is edgels. In a run

@@ -661,7 +661,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
         }
         // A strip and another ellipse, each holding the other's centre, are one cap found
         // twice (the duplicate test above is too fine for a strip's coarser a).
-        const bool other_strip = out.arcs(other).empty();
+        const bool other_strip = out.strip(other);
         if ((strip || other_strip) && inside(o, cand.e.cx, cand.e.cy) &&
             inside(cand.e, o.cx, o.cy)) {
           by = other;

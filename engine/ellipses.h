@@ -154,6 +154,8 @@ class EllipseStore {
     return std::span<const ArcId>(arcs_).subspan(arc_begin_[e.value],
                                                  arc_begin_[e.value + 1] - arc_begin_[e.value]);
   }
+  // A strip (EllipseOptions::strips): fitted between two lines, so it holds no arcs.
+  bool strip(EllipseId e) const { return arcs(e).empty(); }
   // Invalid when the ellipse is reported; else the better ellipse that masks it.
   EllipseId masked_by(EllipseId e) const { return masked_by_[e.value]; }
   void set_masked_by(EllipseId e, EllipseId by) { masked_by_[e.value] = by; }

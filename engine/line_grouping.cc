@@ -131,9 +131,8 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
       ellipses_.push_back(ellipses->ellipse(id));
       ellipse_ids_.push_back(id);
       ellipse_scores_.push_back(ellipses->score(id));
-      ellipse_flags_.push_back(
-          static_cast<uint8_t>((ellipses->cap_only(id) ? kEllipseCapOnly : 0) |
-                               (ellipses->arcs(id).empty() ? kEllipseStrip : 0)));
+      ellipse_flags_.push_back(static_cast<uint8_t>((ellipses->cap_only(id) ? kEllipseCapOnly : 0) |
+                                                    (ellipses->strip(id) ? kEllipseStrip : 0)));
       if (!ellipses->cap_only(id)) ++reported_ellipses_;
     }
   }
