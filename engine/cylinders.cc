@@ -26,9 +26,13 @@ constexpr double kShadingWidth = 0.6;
 // count for it (at 30 degrees from a vertex of a cap with B / A = 0.8 it is 1.3 px inside
 // for A = 12 px, the rendered drums' caps).
 constexpr double kInnerRimMargin = kPi / 6;
-// Way 3: the caps' B / A tried, cos of the angle between the line of sight and the axis.
-// Below 0.3 the caps are flat and the cylinder is long, where S is no longer an ellipse.
-constexpr double kSilhouetteRatios[] = {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+// Way 3: the caps' B / A tried, cos of the angle between the line of sight and the axis,
+// from kMinSilhouetteRatio to 1 in steps of kInnerRimStep px of B or of 0.1 of A, whichever is
+// finer: EdgeNear's window reaches 1 px, so some B puts the rim within half a pixel of where
+// it is. Below 0.3 the caps are flat and the cylinder is long, where S is no longer an
+// ellipse.
+constexpr double kMinSilhouetteRatio = 0.3;
+constexpr double kInnerRimStep = 1.0;
 constexpr int kInnerRimPoints = 96;  // samples of the inner rim at most
 // Way 3: a rim sample counts only this far (px) inside S (EdgeNear looks 1 px around, and
 // S's edgels spread 0.5 px), and at least kMinInnerRimSamples must: smaller silhouettes
@@ -42,6 +46,22 @@ constexpr double kInnerRimControl = 3.5;
 // size about its centre, clear of the rim's edgels and their 1 px spread for caps of A >= 5 px.
 constexpr int kCapFacePoints = 16;
 constexpr double kCapFaceShrink = 0.7;
+// Way 4: rims of caps under 5 px (semi-major) hold no inner rim kInnerRimClearance inside S
+// over kMinInnerRimSamples; sides over this many caps' diameters are long enough for lines
+// (LineOptions' 10 px minimum at the rendered drums' 12 px caps is 0.4 diameters; the
+// drum's own sides reach 0.7 of it where it is seen whole).
+constexpr double kMinRimRadius = 5.0;
+constexpr double kMaxRimSideRatio = 1.0;
+// Way 4: a circle's arc is a cap's rim only when the cap is nearly round, B / A of 0.7 or
+// more (a flatter half ellipse breaks into short arcs of other radii); the caps' B / A tried
+// start here (instead of kMinSilhouetteRatio).
+constexpr double kMinRimCapRatio = 0.7;
+// Ways 3 and 4, the body test: pixels of S at least this far (px) inside it and as far outside
+// the near cap (its face and inner rim), so that neither the outline's nor the rim's edgels
+// and their 1 px spread count; with fewer than kMinBodyPixels such pixels the body is too
+// thin to test.
+constexpr double kBodyClearance = 2.0;
+constexpr int kMinBodyPixels = 10;
 
 // Distance of p inside the ellipse e from its boundary, approximated by the radial distance
 // (exact on a circle; within 1 px for the caps' ratios here): > 0 inside.
@@ -53,6 +73,48 @@ double SilhouetteGap(const Ellipse& e, Vec2 p) {
   if (r <= 0) return e.b;
   const double q = std::sqrt((x * x) / (e.a * e.a) + (y * y) / (e.b * e.b));  // 1 on S
   return r * (1 / q - 1);
+}
+
+// The body of a silhouette S (see kBodyClearance): inside S, outside the near cap. Its
+// edgels per pixel, and over its other pixels the mean |gradient| across the axis (along
+// `across`, the caps' major axis) and along it (as BodyShading); each -1 when too few pixels
+// are left (the gradient's without one).
+struct Body {
+  double edges = -1, across = -1, along = -1;
+};
+Body SilhouetteBody(const uint8_t* edges, int width, int height, const EdgeMapView& g,
+                    const Ellipse& s, const Ellipse& near, Vec2 across) {
+  const Vec2 along{-across.y, across.x};
+  const long x0 = std::max(0L, RoundToPixel(s.cx - s.a)),
+             x1 = std::min(static_cast<long>(width) - 1, RoundToPixel(s.cx + s.a));
+  const long y0 = std::max(0L, RoundToPixel(s.cy - s.a)),
+             y1 = std::min(static_cast<long>(height) - 1, RoundToPixel(s.cy + s.a));
+  int count = 0, hit = 0, shaded = 0;
+  double sum_across = 0, sum_along = 0;
+  for (long y = y0; y <= y1; ++y) {
+    for (long x = x0; x <= x1; ++x) {
+      const Vec2 p{static_cast<double>(x), static_cast<double>(y)};
+      if (SilhouetteGap(s, p) < kBodyClearance || SilhouetteGap(near, p) > -kBodyClearance) {
+        continue;
+      }
+      const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                            static_cast<std::size_t>(x);
+      ++count;
+      hit += edges[i] != 0 ? 1 : 0;
+      if (g.gx == nullptr || g.width != width || g.state[i] == kEdgePixelState) continue;
+      sum_across += std::abs(g.gx[i] * across.x + g.gy[i] * across.y);
+      sum_along += std::abs(g.gx[i] * along.x + g.gy[i] * along.y);
+      ++shaded;
+    }
+  }
+  Body b;
+  if (count < kMinBodyPixels) return b;
+  b.edges = static_cast<double>(hit) / count;
+  if (shaded > 0) {
+    b.across = sum_across / shaded;
+    b.along = sum_along / shaded;
+  }
+  return b;
 }
 
 // Angle between the directions of a and b, in [0, pi] (directed).
@@ -127,6 +189,8 @@ const char* CylinderKindName(CylinderKind kind) {
       return "one_cap";
     case CylinderKind::kSilhouette:
       return "silhouette";
+    case CylinderKind::kRims:
+      return "rims";
   }
   return "?";
 }
@@ -137,12 +201,14 @@ void CylinderStore::Clear() {
     cap_[k].clear();
     ellipse_[k].clear();
     side_[k].clear();
+    arc_[k].clear();
   }
   geometry_.clear();
   far_support_.clear();
   interior_.clear();
   polarity_.clear();
   shading_.clear();
+  body_edges_.clear();
   sig_.clear();
   masked_by_.clear();
   claimed_by_cube_.clear();
@@ -154,12 +220,14 @@ void CylinderStore::Reserve(std::size_t n) {
     cap_[k].reserve(n);
     ellipse_[k].reserve(n);
     side_[k].reserve(n);
+    arc_[k].reserve(n);
   }
   geometry_.reserve(n);
   far_support_.reserve(n);
   interior_.reserve(n);
   polarity_.reserve(n);
   shading_.reserve(n);
+  body_edges_.reserve(n);
   sig_.reserve(n);
   masked_by_.reserve(n);
   claimed_by_cube_.reserve(n);
@@ -176,11 +244,14 @@ CylinderId CylinderStore::Append(CylinderKind kind, const Ellipse& cap0, const E
   ellipse_[1].push_back(ellipse1);
   side_[0].push_back(side0);
   side_[1].push_back(side1);
+  arc_[0].push_back(CylinderId::kInvalid);
+  arc_[1].push_back(CylinderId::kInvalid);
   geometry_.push_back(geometry);
   far_support_.push_back(far_support);
   interior_.push_back(0.0f);
   polarity_.push_back(1.0f);
   shading_.push_back(-1.0f);
+  body_edges_.push_back(-1.0f);
   sig_.push_back(sig);
   masked_by_.push_back(CylinderId());
   claimed_by_cube_.push_back(CylinderId::kInvalid);
@@ -199,10 +270,11 @@ std::vector<Vec2> CylinderStore::Outline(CylinderId c) const {
 }
 
 std::vector<std::size_t> CylinderStore::ColumnSizes() const {
-  return {kind_.size(),        cap_[0].size(),    cap_[1].size(),         ellipse_[0].size(),
-          ellipse_[1].size(),  side_[0].size(),   side_[1].size(),        geometry_.size(),
-          far_support_.size(), interior_.size(),  polarity_.size(),       shading_.size(),
-          sig_.size(),         masked_by_.size(), claimed_by_cube_.size()};
+  return {kind_.size(),       cap_[0].size(),         cap_[1].size(),      ellipse_[0].size(),
+          ellipse_[1].size(), side_[0].size(),        side_[1].size(),     arc_[0].size(),
+          arc_[1].size(),     geometry_.size(),       far_support_.size(), interior_.size(),
+          polarity_.size(),   shading_.size(),        body_edges_.size(),  sig_.size(),
+          masked_by_.size(),  claimed_by_cube_.size()};
 }
 
 void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edges, int width,
@@ -216,7 +288,8 @@ void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edge
   tried_.Clear();
 }
 
-void CylinderFormer::Reserve(uint32_t cylinders, uint32_t keys) {
+void CylinderFormer::Reserve(uint32_t cylinders, uint32_t keys, uint32_t rim_arcs) {
+  rim_arcs_.reserve(rim_arcs);
   store_.Reserve(cylinders);
   order_.reserve(cylinders);
   tried_.Reserve(keys);
@@ -505,10 +578,13 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
   out.push_back(id);
 }
 
-void CylinderFormer::OnEllipses(const LineGrouper& g, std::vector<CylinderId>& out) {
+void CylinderFormer::OnEllipses(const LineGrouper& g, const ArcStore* arcs,
+                                std::vector<CylinderId>& out) {
   out.clear();
-  if (!options_.silhouettes) return;
-  for (uint32_t e = 0; e < g.ellipse_count(); ++e) TrySilhouette(g, e, out);
+  if (options_.silhouettes) {
+    for (uint32_t e = 0; e < g.ellipse_count(); ++e) TrySilhouette(g, e, out);
+  }
+  if (options_.rims && arcs != nullptr) TryRims(*arcs, out);
   if (!out.empty()) Mask();
 }
 
@@ -519,12 +595,75 @@ void CylinderFormer::TrySilhouette(const LineGrouper& g, uint32_t e, std::vector
     return;
   }
   if (g.ellipse_cap_only(e) && !options_.silhouettes_on_cap_candidates) return;
+  FormFromSilhouette(s, CylinderKind::kSilhouette, e, g.ellipse_score(e), 0.0, out);
+}
+
+void CylinderFormer::TryRims(const ArcStore& arcs, std::vector<CylinderId>& out) {
+  rim_arcs_.clear();
+  for (uint32_t i = 0; i < arcs.Size(); ++i) {
+    const ArcGeometry& a = arcs.geometry(ArcId(i));
+    if (a.span >= options_.min_rim_span && a.span < kCurveTwoPi - options_.min_rim_span &&
+        a.r >= kMinRimRadius) {
+      rim_arcs_.push_back(i);
+    }
+  }
+  const double cos_axis = std::cos(options_.max_rim_axis_angle);
+  for (std::size_t x = 0; x < rim_arcs_.size(); ++x) {
+    const ArcGeometry& p = arcs.geometry(ArcId(rim_arcs_[x]));
+    const Vec2 cp{p.cx, p.cy};
+    const double mp = p.start_angle + p.span / 2;
+    const Vec2 up{std::cos(mp), std::sin(mp)};  // p's middle, from its centre
+    for (std::size_t y = x + 1; y < rim_arcs_.size(); ++y) {
+      const ArcGeometry& q = arcs.geometry(ArcId(rim_arcs_[y]));
+      if (std::min(p.r, q.r) < options_.min_rim_radius_ratio * std::max(p.r, q.r)) continue;
+      if (std::max(p.span, q.span) < options_.min_near_rim_span) continue;
+      const Vec2 cq{q.cx, q.cy};
+      const double d = Distance(cp, cq);
+      const double r = (p.r + q.r) / 2;  // the caps' semi-major axis A
+      // The sides (about d long) at least min_side_ratio of a cap's diameter, and at most
+      // kMaxRimSideRatio of it: longer sides are lines (ways 1 and 2).
+      if (d < options_.min_side_ratio * 2 * r || d > kMaxRimSideRatio * 2 * r) continue;
+      const Vec2 u = (cp - cq) * (1 / d);  // from q's centre to p's
+      const double mq = q.start_angle + q.span / 2;
+      const Vec2 uq{std::cos(mq), std::sin(mq)};
+      if (Dot(up, u) < cos_axis || Dot(uq, u) > -cos_axis) continue;
+      // S: through both arcs' outermost points along u, as wide as the caps.
+      const Vec2 outer_p = cp + u * p.r, outer_q = cq - u * q.r;
+      Ellipse s;
+      const Vec2 c = (outer_p + outer_q) * 0.5;
+      s.cx = c.x;
+      s.cy = c.y;
+      s.a = Distance(outer_p, outer_q) / 2;
+      s.b = r;
+      s.angle = std::atan2(u.y, u.x);
+      if (s.angle < 0) s.angle += kPi;
+      if (s.a <= s.b) continue;
+      const CylinderId id =
+          FormFromSilhouette(s, CylinderKind::kRims, CylinderId::kInvalid,
+                             arcs.length(ArcId(rim_arcs_[x])) + arcs.length(ArcId(rim_arcs_[y])),
+                             kMinRimCapRatio, out);
+      if (!id.valid()) continue;
+      // The near cap is the one on the end way 3 chose: its centre on p's side of S's.
+      const Ellipse& near = store_.cap(id, 0);
+      const bool p_near = Dot(Vec2{near.cx, near.cy} - c, u) > 0;
+      store_.set_arcs(id, p_near ? rim_arcs_[x] : rim_arcs_[y],
+                      p_near ? rim_arcs_[y] : rim_arcs_[x]);
+    }
+  }
+}
+
+CylinderId CylinderFormer::FormFromSilhouette(const Ellipse& s, CylinderKind kind, uint32_t ellipse,
+                                              double evidence, double min_ratio,
+                                              std::vector<CylinderId>& out) {
   const Vec2 u = EllipseAxis(s), n{-u.y, u.x}, c{s.cx, s.cy};
   const double big_a = s.b;  // the caps' semi-major axis, across the cylinder's axis
   double best = -1, best_b = 0, best_side = 1;
   int best_m = 0;
-  for (const double ratio : kSilhouetteRatios) {
-    const double big_b = ratio * big_a;
+  const double step = std::min(0.1, kInnerRimStep / big_a);
+  const double first = std::max(kMinSilhouetteRatio, min_ratio);
+  const int steps = static_cast<int>(std::floor((1 - first) / step + 1e-9));
+  for (int i = 0; i <= steps; ++i) {
+    const double big_b = (first + i * step) * big_a;
     const double h = s.a - big_b;  // each cap's centre from S's centre
     // The sides, 2 h long, at least min_side_ratio of a cap's diameter (the L2 check).
     if (2 * h < options_.min_side_ratio * 2 * big_a) continue;
@@ -565,7 +704,7 @@ void CylinderFormer::TrySilhouette(const LineGrouper& g, uint32_t e, std::vector
       }
     }
   }
-  if (best < options_.min_inner_support) return;
+  if (best < options_.min_inner_support) return CylinderId();
   const double h = s.a - best_b;
   Ellipse cap0;
   cap0.a = big_a;
@@ -586,20 +725,32 @@ void CylinderFormer::TrySilhouette(const LineGrouper& g, uint32_t e, std::vector
     }
     if (InteriorEdgeFraction(edges_, width_, height_, face, kCapFaceShrink) >
         options_.max_cap_face_edges) {
-      return;
+      return CylinderId();
+    }
+  }
+  // The body, between the near cap's inner rim and the far rim, is a smooth surface: texture
+  // and the corners of other things cross it.
+  const Body body = SilhouetteBody(edges_, width_, height_, gradient_, s, cap0, n);
+  if (kind == CylinderKind::kRims) {
+    if (body.edges > options_.max_rims_body_edges) return CylinderId();
+    if (body.across >= 0 && body.along > options_.max_rims_body_along * body.across) {
+      return CylinderId();
     }
   }
   const double interior = options_.max_interior_edges < 1 ? Interior(edges_, width_, height_, cap0,
                                                                      cap1, options_.interior_shrink)
                                                           : -1.0;
-  if (interior > options_.max_interior_edges) return;
+  if (interior > options_.max_interior_edges) return CylinderId();
   // The silhouette's supported perimeter and the inner rim's supported samples.
-  const double sig = g.ellipse_score(e) + best * best_m;
-  const CylinderId id = store_.Append(
-      CylinderKind::kSilhouette, cap0, cap1, e, CylinderId::kInvalid, CylinderId::kInvalid,
-      CylinderId::kInvalid, 0.0f, static_cast<float>(best), static_cast<float>(sig));
+  const double sig = evidence + best * best_m;
+  const CylinderId id =
+      store_.Append(kind, cap0, cap1, ellipse, CylinderId::kInvalid, CylinderId::kInvalid,
+                    CylinderId::kInvalid, 0.0f, static_cast<float>(best), static_cast<float>(sig));
   store_.set_interior(id, static_cast<float>(interior));
+  store_.set_body_edges(id, static_cast<float>(body.edges));
+  store_.set_shading(id, static_cast<float>(body.across));
   out.push_back(id);
+  return id;
 }
 
 void CylinderFormer::Mask() {

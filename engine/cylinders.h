@@ -25,6 +25,12 @@
 //     whose inner rim is best covered by edgels (min_inner_support), over the rim's middle
 //     (away from S, which it meets at the cap's vertices). Formed once per frame, when the
 //     ellipses are registered (before growth: it needs no junction).
+//  4. The same drum from its two rims (ours): where S is no ellipse the fit accepts (the
+//     sides too long for it, or an arc of the sides spoiling it), the caps' outer halves are
+//     still two arcs of the frame -- of about one radius, their middles facing away from each
+//     other along the line through their centres. Their hull is the silhouette: S is set to
+//     the ellipse through both arcs' outermost points along that line, as wide as their
+//     radius, and way 3's tests follow (inner rim, its controls, the clean cap face).
 // sig = evidence in pixels (each cap's supported perimeter -- the ellipse's score, or the far
 // rim's supported samples; for two caps also both side lengths) x (1 - geometry /
 // (6 max_angle)), where
@@ -39,6 +45,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/arcs.h"
 #include "engine/ext_ellipses.h"
 #include "engine/flat_hash.h"
 #include "engine/geometry.h"
@@ -120,9 +127,37 @@ struct CylinderOptions {
   // Way 3 on cap candidates too (EllipseOptions::cap_partial). Off: their lax partial test
   // leaves a fit too loose to place the caps by (docs/RESULTS.md).
   bool silhouettes_on_cap_candidates = false;
+  // Way 4 on (see above; needs the frame's arcs, GestaltTree::Prepare).
+  bool rims = true;
+  // Way 4: each rim's arc spans at least this (rad): the near cap's outer half and a third of
+  // the far one's. On playground-seq the drum's near rim spans 140-230 degrees and the far
+  // one 60-160 (where the body hides less of it), arcs of 30 degrees are everywhere in
+  // texture.
+  double min_rim_span = 1.0471975511965976;  // pi / 3
+  // Way 4: and one of them (the near one, mostly) at least this: the wavy contours of a
+  // smooth wall's JPEG banding on playground-seq make arcs of 60-100 degrees facing each
+  // other 4-5 px apart.
+  double min_near_rim_span = 2.0943951023931957;  // 2 pi / 3
+  // Way 4: the smaller arc's radius over the larger: the caps are alike, perspective makes
+  // the far one 0.75-1.0 of the near one (as kFarRimScales).
+  double min_rim_radius_ratio = 0.75;
+  // Way 4: each arc's middle points away from the other arc's centre within this (rad).
+  // On playground-seq the drum's arcs read within 30 degrees (an arc that takes in part of a
+  // side turns its middle toward that side).
+  double max_rim_axis_angle = 0.6108652381980153;  // 35 degrees
+  // Way 4: the body -- the pixels of S 2 px or more clear of S and of the near cap -- is a
+  // smooth surface curved across the axis: at most max_rims_body_edges of its pixels are
+  // edgels, and its mean gradient along the axis is at most max_rims_body_along of that
+  // across it. Two arcs of a texture facing away from each other pass the rim tests, with
+  // edges or flat patches between them: at 35000 cycles, the drum's bodies on playground-seq
+  // read at most 0.13 edgels (6 of 44 views over 0.1), along / across 0.2-0.65 (3 of 44 views
+  // 1.0 or more); the false ones on clutter's checkered floors 0.18-0.31 edgels, or along /
+  // across 1.2-2.2 (docs/RESULTS.md).
+  double max_rims_body_edges = 0.15;
+  double max_rims_body_along = 1.0;
 };
 
-enum class CylinderKind : uint8_t { kTwoCaps = 0, kOneCap = 1, kSilhouette = 2 };
+enum class CylinderKind : uint8_t { kTwoCaps = 0, kOneCap = 1, kSilhouette = 2, kRims = 3 };
 const char* CylinderKindName(CylinderKind kind);
 
 class CylinderStore {
@@ -137,13 +172,20 @@ class CylinderStore {
   // The caps: cap 0 is an ellipse of the frame; cap 1 too for kTwoCaps, else predicted.
   const Ellipse& cap(CylinderId c, int k) const { return cap_[k][c.value]; }
   // The grouper's ellipse index of each cap (cap 1 of kOneCap: CylinderId::kInvalid; for
-  // kSilhouette, cap 0's index is the silhouette's ellipse and cap 1's kInvalid).
+  // kSilhouette, cap 0's index is the silhouette's ellipse and cap 1's kInvalid; kRims:
+  // both kInvalid).
   uint32_t ellipse(CylinderId c, int k) const { return ellipse_[k][c.value]; }
   // The side lines (original line ids, see EJunctionStore): the E-junctions' lines;
   // kInvalid where a two-cap cylinder is joined by one line only.
   uint32_t side(CylinderId c, int k) const { return side_[k][c.value]; }
   float geometry(CylinderId c) const { return geometry_[c.value]; }
-  // kOneCap: the far rim's support; kSilhouette: the inner rim's; kTwoCaps: 1.
+  // The arcs of the rims (kRims: ArcStore ids, near cap's first), else kInvalid.
+  uint32_t arc(CylinderId c, int k) const { return arc_[k][c.value]; }
+  void set_arcs(CylinderId c, uint32_t near, uint32_t far) {
+    arc_[0][c.value] = near;
+    arc_[1][c.value] = far;
+  }
+  // kOneCap: the far rim's support; kSilhouette and kRims: the inner rim's; kTwoCaps: 1.
   float far_support(CylinderId c) const { return far_support_[c.value]; }
   float sig(CylinderId c) const { return sig_[c.value]; }
   // InteriorEdgeFraction of the outline; -1 when not measured (max_interior_edges 1).
@@ -151,11 +193,15 @@ class CylinderStore {
   // Polarity::consistency of way 2's silhouette; -1 when not measured (min_polarity 0).
   float polarity(CylinderId c) const { return polarity_[c.value]; }
   void set_polarity(CylinderId c, float v) { polarity_[c.value] = v; }
-  // Way 2: the body's shading across its axis (CylinderOptions::min_body_shading); -1 when
-  // not measured.
+  // The body's shading across its axis: way 2's (CylinderOptions::min_body_shading), ways 3
+  // and 4 over the body's pixels (max_rims_body_along); -1 when not measured.
   float shading(CylinderId c) const { return shading_[c.value]; }
   void set_shading(CylinderId c, float v) { shading_[c.value] = v; }
   void set_interior(CylinderId c, float v) { interior_[c.value] = v; }
+  // Ways 3 and 4: the edgels per pixel of the body (tested for way 4,
+  // CylinderOptions::max_rims_body_edges); -1 when not measured.
+  float body_edges(CylinderId c) const { return body_edges_[c.value]; }
+  void set_body_edges(CylinderId c, float v) { body_edges_[c.value] = v; }
   CylinderId masked_by(CylinderId c) const { return masked_by_[c.value]; }
   bool masked(CylinderId c) const {
     return masked_by_[c.value].valid() || claimed_by_cube_[c.value] != CylinderId::kInvalid;
@@ -171,8 +217,8 @@ class CylinderStore {
  private:
   std::vector<CylinderKind> kind_;
   std::array<std::vector<Ellipse>, 2> cap_;
-  std::array<std::vector<uint32_t>, 2> ellipse_, side_;
-  std::vector<float> geometry_, far_support_, interior_, polarity_, shading_, sig_;
+  std::array<std::vector<uint32_t>, 2> ellipse_, side_, arc_;
+  std::vector<float> geometry_, far_support_, interior_, polarity_, shading_, body_edges_, sig_;
   std::vector<CylinderId> masked_by_;
   std::vector<uint32_t> claimed_by_cube_;
 };
@@ -182,8 +228,10 @@ class CylinderFormer {
   // `gradient` (may be empty: no polarity test) must outlive the frame's use.
   void Prepare(const CylinderOptions& options, const uint8_t* edges, int width, int height,
                const EdgeMapView& gradient);
-  // Room for `cylinders` hypotheses and `keys` tried pairs (way 2) per frame.
-  void Reserve(uint32_t cylinders, uint32_t keys);
+  // Room for `cylinders` hypotheses, `keys` tried pairs (way 2) and `rim_arcs` arcs that may
+  // be rims (way 4) per frame.
+  void Reserve(uint32_t cylinders, uint32_t keys, uint32_t rim_arcs);
+  uint32_t rim_arcs() const { return static_cast<uint32_t>(rim_arcs_.size()); }
   uint32_t keys() const { return static_cast<uint32_t>(tried_.Size()); }
   // A new E-junction: the cylinders it completes go to the store and their ids to `out`
   // (cleared first).
@@ -191,9 +239,10 @@ class CylinderFormer {
   // A new collinearity lengthens the side chains through it: their E-junctions are tried
   // again (a cylinder with the longer sides masks the shorter one).
   void OnCollinearity(const LineGrouper& g, CollinearityId c, std::vector<CylinderId>& out);
-  // Way 3 (CylinderOptions::silhouettes) over all registered ellipses; once per frame, before
-  // growth. New cylinders go to `out` (cleared first).
-  void OnEllipses(const LineGrouper& g, std::vector<CylinderId>& out);
+  // Way 3 (CylinderOptions::silhouettes) over all registered ellipses and way 4
+  // (CylinderOptions::rims) over the pairs of `arcs` (may be null: no way 4); once per frame,
+  // before growth. New cylinders go to `out` (cleared first).
+  void OnEllipses(const LineGrouper& g, const ArcStore* arcs, std::vector<CylinderId>& out);
   const CylinderStore& cylinders() const { return store_; }
   CylinderStore& mutable_cylinders() { return store_; }
 
@@ -202,6 +251,11 @@ class CylinderFormer {
   void TryTwoCaps(const LineGrouper& g, EJunctionId a, EJunctionId b, std::vector<CylinderId>& out);
   void TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId b, std::vector<CylinderId>& out);
   void TrySilhouette(const LineGrouper& g, uint32_t e, std::vector<CylinderId>& out);
+  void TryRims(const ArcStore& arcs, std::vector<CylinderId>& out);
+  // Ways 3 and 4 once S is known: the caps from the inner rim, the face test; the new
+  // cylinder's id, or kInvalid. `evidence`: the silhouette's supported perimeter (px).
+  CylinderId FormFromSilhouette(const Ellipse& s, CylinderKind kind, uint32_t ellipse,
+                                double evidence, double min_ratio, std::vector<CylinderId>& out);
   // The L2 angle and length checks for caps whose vertices match as va[k] -> vb[k]; returns
   // the sum of the six angles, or a negative value when a check fails.
   double Geometry(const std::array<Vec2, 2>& va, const std::array<Vec2, 2>& vb, Vec2 axis_a,
@@ -215,7 +269,8 @@ class CylinderFormer {
   int width_ = 0, height_ = 0;
   CylinderStore store_;
   std::vector<uint32_t> order_;
-  FlatHashMap64 tried_;  // way 2: pairs of E-junctions and chain ends tried
+  FlatHashMap64 tried_;             // way 2: pairs of E-junctions and chain ends tried
+  std::vector<uint32_t> rim_arcs_;  // way 4: the arcs that may be rims
 };
 
 }  // namespace gestalt

@@ -7,8 +7,10 @@ namespace gestalt {
 
 void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
                           const LowLevelSummary& low_level, const GestaltOptions& options,
-                          const EllipseStore* ellipses, const EdgeMapView& gradient) {
+                          const EllipseStore* ellipses, const EdgeMapView& gradient,
+                          const ArcStore* arcs) {
   grouper_.Prepare(lines, segments, low_level, options.lines, ellipses);
+  arcs_ = arcs;
   closures_.Prepare(options.closures);
   rectangles_.Prepare(low_level.width, low_level.height, options.rectangles);
   flaps_.Prepare(options.flaps);
@@ -43,7 +45,7 @@ void GestaltTree::Reserve(const GestaltCapacity& c) {
   new_rectangles_.reserve(c.rectangles);
   new_flaps_.reserve(c.flaps);
   new_cubes_.reserve(c.cubes);
-  cylinders_.Reserve(c.cylinders, c.cylinder_keys);
+  cylinders_.Reserve(c.cylinders, c.cylinder_keys, c.rim_arcs);
   cones_.Reserve(c.cones);
   new_cylinders_.reserve(c.cylinders);
   weak_cylinders_.reserve(c.cylinders);
@@ -68,6 +70,7 @@ GestaltCapacity GestaltTree::Used() const {
   c.cube_candidates = cubes_.candidates();
   c.cylinders = cylinders().Size();
   c.cylinder_keys = cylinders_.keys();
+  c.rim_arcs = cylinders_.rim_arcs();
   c.cones = cones().Size();
   return c;
 }
@@ -130,9 +133,10 @@ const LineGroupingSummary& GestaltTree::Run(const Budget& budget, const GestaltO
     cylinders.set_claimed_by_cube(CylinderId(k), CylinderId::kInvalid);
   }
   if (!silhouettes_done_) {
-    // Way 3 of cylinders needs the ellipses alone: formed before the first growth step.
+    // Ways 3 and 4 of cylinders need the ellipses and arcs alone: formed before the first
+    // growth step.
     silhouettes_done_ = true;
-    cylinders_.OnEllipses(grouper_, new_cylinders_);
+    cylinders_.OnEllipses(grouper_, arcs_, new_cylinders_);
     if (observer) {
       for (const CylinderId id : new_cylinders_) observer({GestaltType::kCylinder, id.value});
     }

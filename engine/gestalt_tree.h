@@ -118,6 +118,7 @@ struct GestaltCapacity {
   uint32_t cube_candidates = 1200;  // 570: flap corners waiting for a closing L-junction
   uint32_t cylinders = 1024;        // 414 (clutter, with cap candidates)
   uint32_t cylinder_keys = 24000;   // 10606: pairs of E-junctions and chain ends tried (way 2)
+  uint32_t rim_arcs = 1024;         // 425 (clutter): arcs that may be a cap's rim (way 4)
   uint32_t cones = 256;
 };
 
@@ -132,14 +133,17 @@ class GestaltTree {
   GestaltCapacity Used() const;
 
   // `ellipses` (optional): the frame's ellipses, for the cylinder and cone branch; without
-  // them only cones with drawn bases (engine/cones.h, way 2) can be found.
+  // them only cones with drawn bases (engine/cones.h, way 2) can be found. `arcs` (optional):
+  // the frame's arcs, for drums from their rims (engine/cylinders.h, way 4). Both must
+  // outlive the frame's Run() calls.
   void Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
                const LowLevelSummary& low_level, const GestaltOptions& options,
-               const EllipseStore* ellipses = nullptr, const EdgeMapView& gradient = {});
-  // The whole frame of the low-level stage: its lines, segments, summary and ellipses.
+               const EllipseStore* ellipses = nullptr, const EdgeMapView& gradient = {},
+               const ArcStore* arcs = nullptr);
+  // The whole frame of the low-level stage: its lines, segments, summary, ellipses and arcs.
   void Prepare(const LowLevelFrame& frame, const GestaltOptions& options) {
     Prepare(frame.lines(), frame.segments(), frame.summary(), options, &frame.ellipses(),
-            frame.edge_map());
+            frame.edge_map(), &frame.arcs());
   }
   // Grows until the budget is spent or nothing can grow; cycles count across calls. The
   // observer sees every new hypothesis of every type (GestaltEvent).
@@ -157,6 +161,7 @@ class GestaltTree {
  private:
   void Propagate(const JunctionEvent& e, const GestaltObserver& observer);
   LineGrouper grouper_;
+  const ArcStore* arcs_ = nullptr;
   ClosureFormer closures_;
   RectangleFormer rectangles_;
   FlapFormer flaps_;

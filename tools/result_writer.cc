@@ -215,6 +215,7 @@ nlohmann::json ShapesJson(const GestaltTree& tree) {
     if (e == CylinderId::kInvalid) return nullptr;
     return e;
   };
+  const auto& arc_json = ellipse_json;  // rim arcs (way 4) as ids of gestalts.arcs
   const CylinderStore& cyl = tree.cylinders();
   for (uint32_t i : UnmaskedBySig<CylinderStore, CylinderId>(cyl, cyl.Size())) {
     const CylinderId id(i);
@@ -226,7 +227,8 @@ nlohmann::json ShapesJson(const GestaltTree& tree) {
          {"cylinder_id", i},
          {"parts",
           {{"ellipses", {ellipse_json(cyl.ellipse(id, 0)), ellipse_json(cyl.ellipse(id, 1))}},
-           {"sides", {piece(cyl.side(id, 0)), piece(cyl.side(id, 1))}}}}});
+           {"sides", {piece(cyl.side(id, 0)), piece(cyl.side(id, 1))}},
+           {"arcs", {arc_json(cyl.arc(id, 0)), arc_json(cyl.arc(id, 1))}}}}});
   }
   const ConeStore& cones = tree.cones();
   for (uint32_t i : UnmaskedBySig<ConeStore, ConeId>(cones, cones.Size())) {
@@ -297,6 +299,7 @@ void AddCurvedGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"interior_edges", Round2(cyl.interior(id))},
                   {"polarity", Round2(cyl.polarity(id))},
                   {"shading", Round2(cyl.shading(id))},
+                  {"body_edges", Round2(cyl.body_edges(id))},
                   {"sig", cyl.sig(id)},
                   {"masked_by", IdOrNullJson(cyl.masked_by(id))},
                   {"claimed_by_cube", IdOrNullJson(CubeId(cyl.claimed_by_cube(id)))}});

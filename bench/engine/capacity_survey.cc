@@ -61,6 +61,7 @@ const Field kFields[] = {
     {"cube_candidates", &GestaltCapacity::cube_candidates},
     {"cylinders", &GestaltCapacity::cylinders},
     {"cylinder_keys", &GestaltCapacity::cylinder_keys},
+    {"rim_arcs", &GestaltCapacity::rim_arcs},
     {"cones", &GestaltCapacity::cones},
 };
 constexpr std::size_t kFieldCount = sizeof(kFields) / sizeof(kFields[0]);

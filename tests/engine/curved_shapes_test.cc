@@ -264,6 +264,87 @@ TEST(Cylinders, PrintOnTheCapFaceIsNoDrum) {
             1u);  // what the face test removes
 }
 
+// A drum whose sides are too long for one ellipse S through its silhouette (the hull of its
+// nearly round caps, 20 px apart) and too short for lines: its caps' outer halves are arcs,
+// facing away from each other (way 4 of engine/cylinders.h). The body is shaded across the
+// axis as a lit curved surface (or, `checkered`, printed with squares), the near cap a flat
+// lighter disc.
+struct DrawnDrum {
+  explicit DrawnDrum(bool checkered) {
+    const Vec2 c{160, 130}, u{std::cos(0.4), std::sin(0.4)}, n{-u.y, u.x};
+    const double angle = 0.4 + kPi / 2;  // the caps' major axes, across the cylinder's
+    // Squares larger than the inner rim's control offsets (3.5 px), as on clutter's floors:
+    // finer print puts edgels on the controls too.
+    constexpr double kSquare = 10;
+    near = Ellipse{c.x + 10 * u.x, c.y + 10 * u.y, 22, 19, angle};
+    far = Ellipse{c.x - 10 * u.x, c.y - 10 * u.y, 22, 19, angle};
+    std::vector<cv::Point2d> both = EllipsePoints(near);
+    for (const auto& p : EllipsePoints(far)) both.push_back(p);
+    truth = Hull(both);
+    image = FlatImage(kSize, 200);
+    cv::Mat mask = cv::Mat::zeros(kSize, CV_8U);
+    FillPolygon(mask, truth, 255);
+    for (int y = 0; y < kSize.height; ++y) {
+      for (int x = 0; x < kSize.width; ++x) {
+        if (mask.at<uint8_t>(y, x) == 0) continue;
+        const Vec2 d = Vec2{static_cast<double>(x), static_cast<double>(y)} - c;
+        // Lambert shading of the normal at this distance from the axis, light 30 degrees off.
+        const double t = std::clamp(Dot(d, n) / near.a, -1.0, 1.0);
+        const double lambert = std::max(0.0, std::cos(std::asin(t) - kPi / 6));
+        const bool dark = (static_cast<int>(std::floor(Dot(d, u) / kSquare)) +
+                           static_cast<int>(std::floor(Dot(d, n) / kSquare))) %
+                              2 !=
+                          0;
+        image.at<uint8_t>(y, x) =
+            static_cast<uint8_t>(checkered ? (dark ? 60 : 120) : 40 + 90 * lambert);
+      }
+    }
+    FillPolygon(image, EllipsePoints(near), 170);
+    cv::GaussianBlur(image, image, cv::Size(0, 0), 0.7);
+    AddGaussianNoise(image, 2.0, 3);
+  }
+  Ellipse near, far;
+  std::vector<cv::Point2d> truth;
+  cv::Mat image;
+};
+
+TEST(Cylinders, DrumIsFoundByItsRims) {
+  const DrawnDrum drum(false);
+  Frame f(drum.image);
+  f.tree.Run(Budget::Cycles(kManyCycles));
+  const CylinderStore& c = f.tree.cylinders();
+  ASSERT_EQ(UnmaskedOfKind(c, CylinderKind::kRims), 1u);
+  EXPECT_GE(BestCylinderIoU(f.tree, drum.truth), kMinIoU);
+  for (uint32_t i = 0; i < c.Size(); ++i) {
+    const CylinderId id(i);
+    if (c.masked(id) || c.kind(id) != CylinderKind::kRims) continue;
+    EXPECT_TRUE(c.arc(id, 0) != CylinderId::kInvalid && c.arc(id, 1) != CylinderId::kInvalid);
+    const Ellipse& near = c.cap(id, 0);
+    EXPECT_LT(Distance(Vec2{near.cx, near.cy}, Vec2{drum.near.cx, drum.near.cy}), 3.0);
+    EXPECT_LE(c.body_edges(id), 0.15);
+  }
+  GestaltOptions off;
+  off.cylinders.rims = false;
+  Frame without(drum.image, off);
+  without.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_EQ(UnmaskedOfKind(without.tree.cylinders(), CylinderKind::kRims), 0u);
+}
+
+// The same outline and near cap over a checkered body: the rims and the inner rim are there,
+// but the body is crossed by edges -- a texture, not a curved surface.
+TEST(Cylinders, CheckeredBodyIsNoDrum) {
+  const DrawnDrum drum(true);
+  Frame f(drum.image);
+  f.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_EQ(UnmaskedOfKind(f.tree.cylinders(), CylinderKind::kRims), 0u);
+  GestaltOptions lax;
+  lax.cylinders.max_rims_body_edges = 1;
+  lax.cylinders.max_rims_body_along = 1e9;
+  Frame without_body_test(drum.image, lax);
+  without_body_test.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_EQ(UnmaskedOfKind(without_body_test.tree.cylinders(), CylinderKind::kRims), 1u);
+}
+
 // A standing cylinder seen from low, its top cap a strip (EllipseOptions::strips, given here
 // as the frame's one cap candidate with no arcs), its body shaded across as a lit curved
 // surface. The same outline with a flat, evenly lit body is a box's thin top over its front
