@@ -28,11 +28,12 @@ constexpr double kShadingWidth = 0.6;
 constexpr double kInnerRimMargin = kPi / 6;
 // Way 3: the caps' B / A tried, cos of the angle between the line of sight and the axis,
 // from kMinSilhouetteRatio to 1 in steps of kInnerRimStep px of B or of 0.1 of A, whichever is
-// finer: EdgeNear's window reaches 1 px, so some B puts the rim within half a pixel of where
-// it is. Below 0.3 the caps are flat and the cylinder is long, where S is no longer an
-// ellipse.
+// finer. The rim's middle lies at S.a - 2 B from S's centre (the cap's centre at S.a - B, the
+// rim B beyond it), so it moves 2 px per px of B; EdgeNear's window reaches 1 px, and at half
+// a pixel of B some B puts the rim within half a pixel of where it is. Below 0.3 the caps are
+// flat and the cylinder is long, where S is no longer an ellipse.
 constexpr double kMinSilhouetteRatio = 0.3;
-constexpr double kInnerRimStep = 1.0;
+constexpr double kInnerRimStep = 0.5;
 constexpr int kInnerRimPoints = 96;  // samples of the inner rim at most
 // Way 3: a rim sample counts only this far (px) inside S (EdgeNear looks 1 px around, and
 // S's edgels spread 0.5 px), and at least kMinInnerRimSamples must: smaller silhouettes

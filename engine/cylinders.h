@@ -105,9 +105,12 @@ struct CylinderOptions {
   double interior_shrink = 0.6;
   // Way 3 on (see above).
   bool silhouettes = true;
-  // Way 3: the near cap's inner rim has an edgel within 1 px along this fraction of its
-  // samples (the middle of the half rim, see kInnerRimMargin).
-  double min_inner_support = 0.6;
+  // Ways 3 and 4: the near cap's inner rim has an edgel within 1 px along this fraction of its
+  // samples (the middle of the half rim, see kInnerRimMargin). The rim is a faint edge: on
+  // playground-seq 6 views of the drum read 0.5-0.59 (their controls 0.04-0.21), and at 0.5
+  // no set gained a false cylinder against 0.6 (docs/RESULTS.md); the contrast to the control
+  // rims below does the separating.
+  double min_inner_support = 0.5;
   // Way 3: the rim's support exceeds that of control rims beside it (kInnerRimControl) by at
   // least this much: in texture, edgels are everywhere.
   double min_inner_contrast = 0.3;
