@@ -57,6 +57,14 @@ constexpr double kMaxRimSideRatio = 1.0;
 // more (a flatter half ellipse breaks into short arcs of other radii); the caps' B / A tried
 // start here (instead of kMinSilhouetteRatio).
 constexpr double kMinRimCapRatio = 0.7;
+// Way 5: the sides are followed from the near cap's vertices one pixel at a time, across gaps
+// of at most kMaxSideGap px; the axis is tried in steps of kAxisStep (rad, 5 degrees: a side of
+// 2 A = 24 px moves 2 px at its end). The sides reach at least kMinNearRimSides of A: the near
+// cap's inner rim leaves the side lines by under 1 px (EdgeNear's window) over the first
+// 0.3 A for the caps' B / A of 0.7 or more, so shorter sides may be the rim itself.
+constexpr int kMaxSideGap = 2;
+constexpr double kAxisStep = 0.08726646259971647;
+constexpr double kMinNearRimSides = 0.5;
 // Ways 3 and 4, the body test: pixels of S at least this far (px) inside it and as far outside
 // the near cap (its face and inner rim), so that neither the outline's nor the rim's edgels
 // and their 1 px spread count; with fewer than kMinBodyPixels such pixels the body is too
@@ -192,6 +200,8 @@ const char* CylinderKindName(CylinderKind kind) {
       return "silhouette";
     case CylinderKind::kRims:
       return "rims";
+    case CylinderKind::kNearRim:
+      return "near_rim";
   }
   return "?";
 }
@@ -596,7 +606,7 @@ void CylinderFormer::TrySilhouette(const LineGrouper& g, uint32_t e, std::vector
     return;
   }
   if (g.ellipse_cap_only(e) && !options_.silhouettes_on_cap_candidates) return;
-  FormFromSilhouette(s, CylinderKind::kSilhouette, e, g.ellipse_score(e), 0.0, out);
+  FormFromSilhouette(s, CylinderKind::kSilhouette, e, g.ellipse_score(e), 0.0, 0.0, out);
 }
 
 void CylinderFormer::TryRims(const ArcStore& arcs, std::vector<CylinderId>& out) {
@@ -642,7 +652,7 @@ void CylinderFormer::TryRims(const ArcStore& arcs, std::vector<CylinderId>& out)
       const CylinderId id =
           FormFromSilhouette(s, CylinderKind::kRims, CylinderId::kInvalid,
                              arcs.length(ArcId(rim_arcs_[x])) + arcs.length(ArcId(rim_arcs_[y])),
-                             kMinRimCapRatio, out);
+                             kMinRimCapRatio, 0.0, out);
       if (!id.valid()) continue;
       // The near cap is the one on the end way 3 chose: its centre on p's side of S's.
       const Ellipse& near = store_.cap(id, 0);
@@ -651,10 +661,73 @@ void CylinderFormer::TryRims(const ArcStore& arcs, std::vector<CylinderId>& out)
                       p_near ? rim_arcs_[y] : rim_arcs_[x]);
     }
   }
+  if (options_.near_rims) TryNearRims(arcs, out);
+}
+
+double CylinderFormer::SideReach(Vec2 from, Vec2 u, double longest) const {
+  double reach = 0;
+  int gap = 0;
+  for (double t = 1; t <= longest; t += 1) {
+    if (EdgeNear(edges_, width_, height_, from + u * t)) {
+      reach = t;
+      gap = 0;
+    } else if (++gap > kMaxSideGap) {
+      break;
+    }
+  }
+  return reach;
+}
+
+void CylinderFormer::TryNearRims(const ArcStore& arcs, std::vector<CylinderId>& out) {
+  for (const uint32_t a : rim_arcs_) {
+    const ArcGeometry& g = arcs.geometry(ArcId(a));
+    if (g.span < options_.min_near_rim_span) continue;
+    const Vec2 c{g.cx, g.cy};
+    const double r = g.r;  // the cap's semi-major axis A
+    if (r < options_.min_near_rim_radius) continue;
+    const double mid = g.start_angle + g.span / 2;
+    // The body lies opposite the arc's middle; the axis within max_rim_axis_angle of that,
+    // where the sides from the cap's vertices reach farthest, both of them.
+    double best_reach = 0, best_phi = 0;
+    const int steps = static_cast<int>(std::floor(options_.max_rim_axis_angle / kAxisStep));
+    for (int k = -steps; k <= steps; ++k) {
+      const double phi = mid + kPi + k * kAxisStep;
+      const Vec2 u{std::cos(phi), std::sin(phi)}, n{-u.y, u.x};
+      const double longest = kMaxRimSideRatio * 2 * r;
+      const double r0 = SideReach(c + n * r, u, longest), r1 = SideReach(c - n * r, u, longest);
+      if (std::min(r0, r1) < options_.min_side_balance * std::max(r0, r1)) continue;
+      const double reach = (r0 + r1) / 2;
+      if (reach > best_reach + 1e-9) {
+        best_reach = reach;
+        best_phi = phi;
+      }
+    }
+    // Sides clear of the near rim's own edgels (kMinNearRimSides), and of a cap's diameter
+    // at least min_side_ratio.
+    if (best_reach < std::max(options_.min_side_ratio * 2 * r, kMinNearRimSides * r)) continue;
+    const Vec2 u{std::cos(best_phi), std::sin(best_phi)};
+    // S from the arc's outermost point to the far cap's, taken as round as the arc (the far
+    // rim unseen: beyond an occluder, or too faint for an arc).
+    const Vec2 outer_near = c - u * r, outer_far = c + u * (best_reach + r);
+    const Vec2 m = (outer_near + outer_far) * 0.5;
+    Ellipse s;
+    s.cx = m.x;
+    s.cy = m.y;
+    s.a = Distance(outer_near, outer_far) / 2;
+    s.b = r;
+    s.angle = std::atan2(u.y, u.x);
+    if (s.angle < 0) s.angle += kPi;
+    if (s.a <= s.b) continue;
+    const double near_side = Dot(outer_near - m, EllipseAxis(s)) > 0 ? 1.0 : -1.0;
+    const CylinderId id =
+        FormFromSilhouette(s, CylinderKind::kNearRim, CylinderId::kInvalid,
+                           arcs.length(ArcId(a)) + 2 * best_reach, kMinRimCapRatio, near_side, out);
+    if (id.valid()) store_.set_arcs(id, a, CylinderId::kInvalid);
+  }
 }
 
 CylinderId CylinderFormer::FormFromSilhouette(const Ellipse& s, CylinderKind kind, uint32_t ellipse,
-                                              double evidence, double min_ratio,
+                                              double evidence, double min_ratio, double near_side,
                                               std::vector<CylinderId>& out) {
   const Vec2 u = EllipseAxis(s), n{-u.y, u.x}, c{s.cx, s.cy};
   const double big_a = s.b;  // the caps' semi-major axis, across the cylinder's axis
@@ -672,6 +745,7 @@ CylinderId CylinderFormer::FormFromSilhouette(const Ellipse& s, CylinderKind kin
     const int m = std::clamp(static_cast<int>(perimeter * (1 - 2 * kInnerRimMargin / kPi)), 8,
                              kInnerRimPoints);
     for (const double side : {1.0, -1.0}) {
+      if (side * near_side < 0) continue;  // the near end is known
       // The near cap's centre is c + side h u; its inner rim bulges toward -side u.
       const Vec2 near = c + u * (side * h);
       int hit = 0, used = 0, control = 0, control_used = 0;
@@ -732,7 +806,7 @@ CylinderId CylinderFormer::FormFromSilhouette(const Ellipse& s, CylinderKind kin
   // The body, between the near cap's inner rim and the far rim, is a smooth surface: texture
   // and the corners of other things cross it.
   const Body body = SilhouetteBody(edges_, width_, height_, gradient_, s, cap0, n);
-  if (kind == CylinderKind::kRims) {
+  if (kind == CylinderKind::kRims || kind == CylinderKind::kNearRim) {
     if (body.edges > options_.max_rims_body_edges) return CylinderId();
     if (body.across >= 0 && body.along > options_.max_rims_body_along * body.across) {
       return CylinderId();

@@ -31,6 +31,12 @@
 //     other along the line through their centres. Their hull is the silhouette: S is set to
 //     the ellipse through both arcs' outermost points along that line, as wide as their
 //     radius, and way 3's tests follow (inner rim, its controls, the clean cap face).
+//  5. The same drum from its near rim alone (ours): the far rim hidden (behind an occluder)
+//     or too faint for an arc. The near rim's arc faces away from the body; the axis is the
+//     direction, within max_rim_axis_angle of the one opposite the arc's middle, along which
+//     both sides -- followed on edgels from the cap's vertices -- reach farthest (balanced
+//     as way 2's, min_side_balance). S runs from the arc's outermost point to a far cap as
+//     round as the arc at the sides' end; the near end is known, the rest is way 4.
 // sig = evidence in pixels (each cap's supported perimeter -- the ellipse's score, or the far
 // rim's supported samples; for two caps also both side lengths) x (1 - geometry /
 // (6 max_angle)), where
@@ -132,6 +138,10 @@ struct CylinderOptions {
   bool silhouettes_on_cap_candidates = false;
   // Way 4 on (see above; needs the frame's arcs, GestaltTree::Prepare).
   bool rims = true;
+  // Way 5 on (see above; with way 4).
+  bool near_rims = true;
+  // Way 5: the near rim's radius (px) at least this.
+  double min_near_rim_radius = 10.0;
   // Way 4: each rim's arc spans at least this (rad): the near cap's outer half and a third of
   // the far one's. On playground-seq the drum's near rim spans 140-230 degrees and the far
   // one 60-160 (where the body hides less of it), arcs of 30 degrees are everywhere in
@@ -160,7 +170,13 @@ struct CylinderOptions {
   double max_rims_body_along = 1.0;
 };
 
-enum class CylinderKind : uint8_t { kTwoCaps = 0, kOneCap = 1, kSilhouette = 2, kRims = 3 };
+enum class CylinderKind : uint8_t {
+  kTwoCaps = 0,
+  kOneCap = 1,
+  kSilhouette = 2,
+  kRims = 3,
+  kNearRim = 4
+};
 const char* CylinderKindName(CylinderKind kind);
 
 class CylinderStore {
@@ -175,14 +191,15 @@ class CylinderStore {
   // The caps: cap 0 is an ellipse of the frame; cap 1 too for kTwoCaps, else predicted.
   const Ellipse& cap(CylinderId c, int k) const { return cap_[k][c.value]; }
   // The grouper's ellipse index of each cap (cap 1 of kOneCap: CylinderId::kInvalid; for
-  // kSilhouette, cap 0's index is the silhouette's ellipse and cap 1's kInvalid; kRims:
-  // both kInvalid).
+  // kSilhouette, cap 0's index is the silhouette's ellipse and cap 1's kInvalid; kRims and
+  // kNearRim: both kInvalid).
   uint32_t ellipse(CylinderId c, int k) const { return ellipse_[k][c.value]; }
   // The side lines (original line ids, see EJunctionStore): the E-junctions' lines;
   // kInvalid where a two-cap cylinder is joined by one line only.
   uint32_t side(CylinderId c, int k) const { return side_[k][c.value]; }
   float geometry(CylinderId c) const { return geometry_[c.value]; }
-  // The arcs of the rims (kRims: ArcStore ids, near cap's first), else kInvalid.
+  // The arcs of the rims (kRims: ArcStore ids, near cap's first; kNearRim: the near one's),
+  // else kInvalid.
   uint32_t arc(CylinderId c, int k) const { return arc_[k][c.value]; }
   void set_arcs(CylinderId c, uint32_t near, uint32_t far) {
     arc_[0][c.value] = near;
@@ -255,10 +272,14 @@ class CylinderFormer {
   void TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId b, std::vector<CylinderId>& out);
   void TrySilhouette(const LineGrouper& g, uint32_t e, std::vector<CylinderId>& out);
   void TryRims(const ArcStore& arcs, std::vector<CylinderId>& out);
+  void TryNearRims(const ArcStore& arcs, std::vector<CylinderId>& out);
+  // Way 5: how far (px) a side reaches from `from` along u on edgels, at most `longest`.
+  double SideReach(Vec2 from, Vec2 u, double longest) const;
   // Ways 3 and 4 once S is known: the caps from the inner rim, the face test; the new
   // cylinder's id, or kInvalid. `evidence`: the silhouette's supported perimeter (px).
   CylinderId FormFromSilhouette(const Ellipse& s, CylinderKind kind, uint32_t ellipse,
-                                double evidence, double min_ratio, std::vector<CylinderId>& out);
+                                double evidence, double min_ratio, double near_side,
+                                std::vector<CylinderId>& out);
   // The L2 angle and length checks for caps whose vertices match as va[k] -> vb[k]; returns
   // the sum of the six angles, or a negative value when a check fails.
   double Geometry(const std::array<Vec2, 2>& va, const std::array<Vec2, 2>& vb, Vec2 axis_a,

@@ -270,7 +270,8 @@ TEST(Cylinders, PrintOnTheCapFaceIsNoDrum) {
 // axis as a lit curved surface (or, `checkered`, printed with squares), the near cap a flat
 // lighter disc.
 struct DrawnDrum {
-  explicit DrawnDrum(bool checkered) {
+  // `occluder_x` > 0: a flat box covers the image left of it (the far cap's outer half).
+  explicit DrawnDrum(bool checkered, int occluder_x = 0) {
     const Vec2 c{160, 130}, u{std::cos(0.4), std::sin(0.4)}, n{-u.y, u.x};
     const double angle = 0.4 + kPi / 2;  // the caps' major axes, across the cylinder's
     // Squares larger than the inner rim's control offsets (3.5 px), as on clutter's floors:
@@ -300,6 +301,7 @@ struct DrawnDrum {
       }
     }
     FillPolygon(image, EllipsePoints(near), 170);
+    if (occluder_x > 0) image(cv::Rect(0, 0, occluder_x, kSize.height)).setTo(cv::Scalar(110));
     cv::GaussianBlur(image, image, cv::Size(0, 0), 0.7);
     AddGaussianNoise(image, 2.0, 3);
   }
@@ -328,6 +330,33 @@ TEST(Cylinders, DrumIsFoundByItsRims) {
   Frame without(drum.image, off);
   without.tree.Run(Budget::Cycles(kManyCycles));
   EXPECT_EQ(UnmaskedOfKind(without.tree.cylinders(), CylinderKind::kRims), 0u);
+}
+
+// The drum with its far end behind a box (the far cap's centre at x = 150.8): no far rim,
+// so no pair of rims either; way 5 follows the sides from the near rim to the box's edge.
+TEST(Cylinders, HalfHiddenDrumIsFoundByItsNearRim) {
+  const DrawnDrum drum(false, /*occluder_x=*/150);
+  Frame f(drum.image);
+  f.tree.Run(Budget::Cycles(kManyCycles));
+  const CylinderStore& c = f.tree.cylinders();
+  EXPECT_EQ(UnmaskedOfKind(c, CylinderKind::kRims), 0u);
+  ASSERT_EQ(UnmaskedOfKind(c, CylinderKind::kNearRim), 1u);
+  // The hidden part is not guessed: the hypothesis ends at the box (the truth's hull runs
+  // 10 px on).
+  EXPECT_GE(BestCylinderIoU(f.tree, drum.truth), 0.6);
+  for (uint32_t i = 0; i < c.Size(); ++i) {
+    const CylinderId id(i);
+    if (c.masked(id) || c.kind(id) != CylinderKind::kNearRim) continue;
+    EXPECT_NE(c.arc(id, 0), CylinderId::kInvalid);
+    EXPECT_EQ(c.arc(id, 1), CylinderId::kInvalid);
+    const Ellipse& near = c.cap(id, 0);
+    EXPECT_LT(Distance(Vec2{near.cx, near.cy}, Vec2{drum.near.cx, drum.near.cy}), 3.0);
+  }
+  GestaltOptions off;
+  off.cylinders.near_rims = false;
+  Frame without(drum.image, off);
+  without.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_EQ(UnmaskedOfKind(without.tree.cylinders(), CylinderKind::kNearRim), 0u);
 }
 
 // The same outline and near cap over a checkered body: the rims and the inner rim are there,
