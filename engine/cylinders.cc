@@ -15,6 +15,11 @@ constexpr double kFarRimSteps = 48;
 constexpr double kFarRimScales[] = {1.0, 0.85, 0.7};
 constexpr int kFarRimPoints = 192;  // samples of the half rim at most (a rim of 380 px)
 constexpr int kOutlinePoints = 32;  // per cap: the hull is within 0.5 % of the true curve
+// Way 2: far-rim samples within kBorder px of the image's border are not tested (the edge
+// detector's 3 x 3 gradient leaves the outermost pixels without edgels), and at least
+// kMinFarRimInside of them must lie inside: a rim mostly beyond the border is a guess.
+constexpr double kBorder = 1.0;
+constexpr double kMinFarRimInside = 0.25;
 // Body shading (CylinderOptions::min_body_shading): cross lines at these fractions of the way
 // from the near cap's centre to the far one's (the cap's own face and the far rim's shadow
 // left out), over this fraction of the cap's semi-major axis either side of the axis (the
@@ -524,10 +529,20 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
     if (m == 0) continue;
     for (double t = t_min; t <= longest + step; t += step) {
       const Vec2 centre = Vec2{cap.cx, cap.cy} + dir * t;
-      int hit = 0;
-      for (int k = 0; k < m; ++k)
-        hit += EdgeNear(edges_, width_, height_, centre + half[k]) ? 1 : 0;
-      const double sup = static_cast<double>(hit) / m;
+      // Samples beyond the image's border are unknown, not missing: a standing cylinder
+      // close to the camera runs out of the frame at the bottom.
+      int hit = 0, inside = 0;
+      for (int k = 0; k < m; ++k) {
+        const Vec2 p = centre + half[k];
+        if (p.x < kBorder || p.y < kBorder || p.x > width_ - 1 - kBorder ||
+            p.y > height_ - 1 - kBorder) {
+          continue;
+        }
+        ++inside;
+        hit += EdgeNear(edges_, width_, height_, p) ? 1 : 0;
+      }
+      if (inside < kMinFarRimInside * m) continue;
+      const double sup = static_cast<double>(hit) / inside;
       // Ties: the farther rim (the silhouette is the outermost), then the larger.
       if (sup > support ||
           (sup == support && t > Distance(Vec2{far.cx, far.cy}, Vec2{cap.cx, cap.cy}))) {

@@ -140,7 +140,11 @@ struct CylinderOptions {
   bool rims = true;
   // Way 5 on (see above; with way 4).
   bool near_rims = true;
-  // Way 5: the near rim's radius (px) at least this.
+  // Way 5: the near rim's radius (px) at least this. With one rim only, the inner rim's
+  // samples (about 1.9 A of them, over the rim's middle) carry the hypothesis, and under
+  // about 19 of them texture passes by chance: with no bound, 28 false drums on clutter at
+  // 35000 cycles, all of A = 5.9-9.3 px, against the drum's 12-15 px on playground-seq
+  // (docs/RESULTS.md).
   double min_near_rim_radius = 10.0;
   // Way 4: each rim's arc spans at least this (rad): the near cap's outer half and a third of
   // the far one's. On playground-seq the drum's near rim spans 140-230 degrees and the far

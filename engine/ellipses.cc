@@ -458,7 +458,8 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     const bool partial = support >= options.min_partial && tested >= options.min_partial &&
                          static_cast<double>(supported) >= options.min_partial_supported_px;
     const bool cap = caps && support >= options.cap_partial && tested >= options.cap_partial &&
-                     static_cast<double>(supported) >= options.cap_partial_supported_px;
+                     static_cast<double>(supported) >= (strip ? options.strip_cap_supported_px
+                                                              : options.cap_partial_supported_px);
     if (!whole && !partial && !cap) return false;
     v = {covered, rms, support, supported, whole, partial};
     return true;

@@ -116,6 +116,14 @@ struct EllipseOptions {
   float strip_max_width_px = 7.0f;
   float strip_min_overlap = 0.7f;  // of the shorter line; the rims of one cap overlap wholly
   float strip_min_line_px = 8.0f;  // a cap of the smallest perimeter has rims of ~15 px
+  // A strip is a cap candidate with this many supported pixels (in place of
+  // cap_partial_supported_px): its two lines, paired as parallel, overlapping rims, are more
+  // structure than arcs bring, and a strip is small by construction -- the top of
+  // playground-seq's standing cylinder (a = 9-10 px, b = 2-2.5 px) has a perimeter of about
+  // 42 px, of which 30-38 are supported, under the arcs' 40. Lowering the bound for all cap
+  // candidates instead (30 px) added 36 false cylinders on the HOPE photos, mostly two arc
+  // caps (docs/RESULTS.md).
+  float strip_cap_supported_px = 30.0f;
   // Largest root mean square distance of the group's edgels from its ellipse, in units of the
   // frame's edgel noise (LowLevelSummary::edgel_noise_px), taken as at least min_noise_px.
   float max_rms_noise = 2.5f;

@@ -147,6 +147,10 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.cap_partial_supported_px = static_cast<float>(v);
      }},
+    {"ellipses.strip_cap_supported_px",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.strip_cap_supported_px = static_cast<float>(v);
+     }},
     {"ellipses.cap_seed_retry",
      [](StreamOptions& o, double v) { o.low_level.ellipses.cap_seed_retry = v != 0; }},
     {"ellipses.strips", [](StreamOptions& o, double v) { o.low_level.ellipses.strips = v != 0; }},

@@ -137,6 +137,18 @@ TEST(Cylinders, StandingCylinderHasItsOutline) {
   EXPECT_EQ(UnmaskedCubes(f.tree), 0u);  // its outline is no box's silhouette
 }
 
+// The same cylinder close to the camera, its bottom rim cut by the image's lower border (7 of
+// its 18 px below the frame): the far rim is tested where it is in view (truth and
+// hypothesis are compared inside the image, where IoU rasterises them).
+TEST(Cylinders, CylinderCutByTheBorderHasItsOutline) {
+  const Ellipse top{160, 92, 40, 18, 0}, bottom{160, 248, 40, 18, 0};
+  std::vector<cv::Point2d> truth;
+  const cv::Mat img = DrawCylinder(top, bottom, 90, 150, truth);
+  Frame f(img);
+  f.tree.Run(Budget::Cycles(kManyCycles));
+  EXPECT_GE(BestCylinderIoU(f.tree, truth), kMinIoU);
+}
+
 // A lying cylinder with its near cap toward the camera and the body receding to the left.
 TEST(Cylinders, LyingCylinderHasItsOutline) {
   const Ellipse near{230, 130, 45, 26, kPi / 2}, far{100, 130, 40, 23, kPi / 2};
