@@ -57,6 +57,10 @@ constexpr double kCapFaceShrink = 0.7;
 // (LineOptions' 10 px minimum at the rendered drums' 12 px caps is 0.4 diameters; the
 // drum's own sides reach 0.7 of it where it is seen whole).
 constexpr double kMinRimRadius = 5.0;
+// Ways 4 and 5 are for sides too short for lines; caps over this radius have sides of at
+// least 20 px at the smallest side ratio (min_side_ratio 0.2 of the diameter), twice the
+// lines' 10 px minimum: ways 1 and 2 find them (and one such silhouette costs up to 1 ms).
+constexpr double kMaxRimRadius = 50.0;
 constexpr double kMaxRimSideRatio = 1.0;
 // Way 4: a circle's arc is a cap's rim only when the cap is nearly round, B / A of 0.7 or
 // more (a flatter half ellipse breaks into short arcs of other radii); the caps' B / A tried
@@ -76,6 +80,7 @@ constexpr double kMinNearRimSides = 0.5;
 // thin to test.
 constexpr double kBodyClearance = 2.0;
 constexpr int kMinBodyPixels = 10;
+constexpr double kBodyGrid = 48;  // rows and columns of the body's samples at most
 
 // Distance of p inside the ellipse e from its boundary, approximated by the radial distance
 // (exact on a circle; within 1 px for the caps' ratios here): > 0 inside.
@@ -103,10 +108,12 @@ Body SilhouetteBody(const uint8_t* edges, int width, int height, const EdgeMapVi
              x1 = std::min(static_cast<long>(width) - 1, RoundToPixel(s.cx + s.a));
   const long y0 = std::max(0L, RoundToPixel(s.cy - s.a)),
              y1 = std::min(static_cast<long>(height) - 1, RoundToPixel(s.cy + s.a));
+  // A large S is sampled on a coarser grid: kBodyGrid rows and columns at most.
+  const long stride = std::max(1L, static_cast<long>(std::ceil(2 * s.a / kBodyGrid)));
   int count = 0, hit = 0, shaded = 0;
   double sum_across = 0, sum_along = 0;
-  for (long y = y0; y <= y1; ++y) {
-    for (long x = x0; x <= x1; ++x) {
+  for (long y = y0; y <= y1; y += stride) {
+    for (long x = x0; x <= x1; x += stride) {
       const Vec2 p{static_cast<double>(x), static_cast<double>(y)};
       if (SilhouetteGap(s, p) < kBodyClearance || SilhouetteGap(near, p) > -kBodyClearance) {
         continue;
@@ -629,7 +636,7 @@ void CylinderFormer::TryRims(const ArcStore& arcs, std::vector<CylinderId>& out)
   for (uint32_t i = 0; i < arcs.Size(); ++i) {
     const ArcGeometry& a = arcs.geometry(ArcId(i));
     if (a.span >= options_.min_rim_span && a.span < kCurveTwoPi - options_.min_rim_span &&
-        a.r >= kMinRimRadius) {
+        a.r >= kMinRimRadius && a.r <= kMaxRimRadius) {
       rim_arcs_.push_back(i);
     }
   }
@@ -748,8 +755,8 @@ CylinderId CylinderFormer::FormFromSilhouette(const Ellipse& s, CylinderKind kin
   const double big_a = s.b;  // the caps' semi-major axis, across the cylinder's axis
   double best = -1, best_b = 0, best_side = 1;
   int best_m = 0;
-  const double step = std::min(0.1, kInnerRimStep / big_a);
   const double first = std::max(kMinSilhouetteRatio, min_ratio);
+  const double step = std::min(0.1, kInnerRimStep / big_a);
   const int steps = static_cast<int>(std::floor((1 - first) / step + 1e-9));
   for (int i = 0; i <= steps; ++i) {
     const double big_b = (first + i * step) * big_a;
@@ -763,17 +770,34 @@ CylinderId CylinderFormer::FormFromSilhouette(const Ellipse& s, CylinderKind kin
       if (side * near_side < 0) continue;  // the near end is known
       // The near cap's centre is c + side h u; its inner rim bulges toward -side u.
       const Vec2 near = c + u * (side * h);
-      int hit = 0, used = 0, control = 0, control_used = 0;
-      for (int k = 0; k < m; ++k) {
+      // The rim sample k (t its parameter) and its tangent.
+      const auto rim = [&](int k, Vec2& tangent) {
         const double t = kInnerRimMargin + (kPi - 2 * kInnerRimMargin) * (k + 0.5) / m;
-        const Vec2 p = near + n * (big_a * std::cos(t)) - u * (side * big_b * std::sin(t));
+        const double ct = std::cos(t), st = std::sin(t);
+        tangent = n * (-big_a * st) - u * (side * big_b * ct);
+        return near + n * (big_a * ct) - u * (side * big_b * st);
+      };
+      int hit = 0, used = 0;
+      for (int k = 0; k < m; ++k) {
+        Vec2 tangent;
+        const Vec2 p = rim(k, tangent);
         // Only where S's own edgels cannot count for the rim.
         if (SilhouetteGap(s, p) < kInnerRimClearance) continue;
         ++used;
         hit += EdgeNear(edges_, width_, height_, p) ? 1 : 0;
-        // The control: the same rim moved off itself both ways along its normal. A rim among
-        // edgels everywhere (texture) covers them as well as itself.
-        const Vec2 tangent = n * (-big_a * std::sin(t)) - u * (side * big_b * std::cos(t));
+      }
+      if (used < kMinInnerRimSamples) continue;
+      const double sup = static_cast<double>(hit) / used;
+      // Only a rim that would be the best and good enough needs its control (the same result
+      // as measuring every one, at a third of the cost).
+      if (sup <= best || sup < options_.min_inner_support) continue;
+      // The control: the same rim moved off itself both ways along its normal. A rim among
+      // edgels everywhere (texture) covers them as well as itself.
+      int control = 0, control_used = 0;
+      for (int k = 0; k < m; ++k) {
+        Vec2 tangent;
+        const Vec2 p = rim(k, tangent);
+        if (SilhouetteGap(s, p) < kInnerRimClearance) continue;
         const Vec2 off = Normalized(Vec2{-tangent.y, tangent.x}) * kInnerRimControl;
         for (const Vec2 q : {p + off, p - off}) {
           // A control point near S would count S's edgels.
@@ -782,8 +806,6 @@ CylinderId CylinderFormer::FormFromSilhouette(const Ellipse& s, CylinderKind kin
           control += EdgeNear(edges_, width_, height_, q) ? 1 : 0;
         }
       }
-      if (used < kMinInnerRimSamples) continue;
-      const double sup = static_cast<double>(hit) / used;
       const double ctl = control_used > 0 ? static_cast<double>(control) / control_used : 0.0;
       if (sup - ctl < options_.min_inner_contrast) continue;
       if (sup > best) {
