@@ -138,6 +138,21 @@ Body SilhouetteBody(const uint8_t* edges, int width, int height, const EdgeMapVi
   return b;
 }
 
+// Ways 4 and 5: the silhouette S from its two outermost points along the axis, as wide as
+// the caps' semi-major axis.
+Ellipse SilhouetteThrough(Vec2 from, Vec2 to, double width) {
+  const Vec2 m = (from + to) * 0.5, d = to - from;
+  Ellipse s;
+  s.cx = m.x;
+  s.cy = m.y;
+  s.a = Norm(d) / 2;
+  s.b = width;
+  s.angle = std::atan2(d.y, d.x);
+  if (s.angle < 0) s.angle += kPi;
+  if (s.angle >= kPi) s.angle -= kPi;
+  return s;
+}
+
 // Angle between the directions of a and b, in [0, pi] (directed).
 double DirectedAngle(Vec2 a, Vec2 b) {
   const double c = Dot(Normalized(a), Normalized(b));
@@ -661,15 +676,8 @@ void CylinderFormer::TryRims(const ArcStore& arcs, std::vector<CylinderId>& out)
       const Vec2 uq{std::cos(mq), std::sin(mq)};
       if (Dot(up, u) < cos_axis || Dot(uq, u) > -cos_axis) continue;
       // S: through both arcs' outermost points along u, as wide as the caps.
-      const Vec2 outer_p = cp + u * p.r, outer_q = cq - u * q.r;
-      Ellipse s;
-      const Vec2 c = (outer_p + outer_q) * 0.5;
-      s.cx = c.x;
-      s.cy = c.y;
-      s.a = Distance(outer_p, outer_q) / 2;
-      s.b = r;
-      s.angle = std::atan2(u.y, u.x);
-      if (s.angle < 0) s.angle += kPi;
+      const Ellipse s = SilhouetteThrough(cp + u * p.r, cq - u * q.r, r);
+      const Vec2 c{s.cx, s.cy};
       if (s.a <= s.b) continue;
       const CylinderId id =
           FormFromSilhouette(s, CylinderKind::kRims, CylinderId::kInvalid,
@@ -730,15 +738,9 @@ void CylinderFormer::TryNearRims(const ArcStore& arcs, std::vector<CylinderId>& 
     const Vec2 u{std::cos(best_phi), std::sin(best_phi)};
     // S from the arc's outermost point to the far cap's, taken as round as the arc (the far
     // rim unseen: beyond an occluder, or too faint for an arc).
-    const Vec2 outer_near = c - u * r, outer_far = c + u * (best_reach + r);
-    const Vec2 m = (outer_near + outer_far) * 0.5;
-    Ellipse s;
-    s.cx = m.x;
-    s.cy = m.y;
-    s.a = Distance(outer_near, outer_far) / 2;
-    s.b = r;
-    s.angle = std::atan2(u.y, u.x);
-    if (s.angle < 0) s.angle += kPi;
+    const Vec2 outer_near = c - u * r;
+    const Ellipse s = SilhouetteThrough(outer_near, c + u * (best_reach + r), r);
+    const Vec2 m{s.cx, s.cy};
     if (s.a <= s.b) continue;
     const double near_side = Dot(outer_near - m, EllipseAxis(s)) > 0 ? 1.0 : -1.0;
     const CylinderId id =
