@@ -29,6 +29,32 @@ Vec2 PieceDirection(const LineStore& lines, uint32_t piece) {
 
 }  // namespace
 
+Status ConeOptions::Validate() const {
+  const double kHuge = 1e9;
+  for (const Status& s : {
+           InRange("cones.min_ellipse_a", min_ellipse_a, 0, kHuge),
+           InRange("cones.max_fold", max_fold, 0, kPi),
+           InRange("cones.max_asymmetry", max_asymmetry, 1e-6, kPi),
+           InRange("cones.min_side_balance", min_side_balance, 0, 1),
+           InRange("cones.min_base_support", min_base_support, 0, 1),
+           InRange("cones.max_base_depth", max_base_depth, 0, kHuge),
+           InRange("cones.min_base_px", min_base_px, 0, kHuge),
+           InRange("cones.min_apex_gap_px", min_apex_gap_px, 0, kHuge),
+           InRange("cones.max_apex_gap", max_apex_gap, 0, kHuge),
+           InRange("cones.mask_overlap", mask_overlap, 0, 1),
+           InRange("cones.min_polarity", min_polarity, 0, 1),
+           InRange("cones.min_apex_angle", min_apex_angle, 0, kPi),
+           InRange("cones.max_apex_angle", max_apex_angle, 0, kPi),
+           InRange("cones.min_base_depth_px", min_base_depth_px, 0, kHuge),
+       }) {
+    if (!s.ok()) return s;
+  }
+  if (min_apex_angle > max_apex_angle) {
+    return InvalidArgument("cones.min_apex_angle exceeds cones.max_apex_angle");
+  }
+  return Status::Ok();
+}
+
 void ConeStore::Clear() {
   kind_.clear();
   apex_.clear();

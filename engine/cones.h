@@ -32,6 +32,7 @@
 #include "engine/ext_ellipses.h"
 #include "engine/geometry.h"
 #include "engine/line_grouping.h"
+#include "engine/status.h"
 
 namespace gestalt {
 
@@ -83,6 +84,8 @@ struct ConeOptions {
   // Way 2: the base bulges by at least this much (px) -- a cone seen from above its base
   // plane; a straight base is any triangle of lines.
   double min_base_depth_px = 1.0;
+  // Each option in its range (the message names it), e.g. for `gestalt detect --set`.
+  Status Validate() const;
 };
 
 enum class ConeKind : uint8_t { kEllipseBase = 0, kDrawnBase = 1 };

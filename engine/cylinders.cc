@@ -217,6 +217,47 @@ bool ShadedEnough(const LineGrouper& g, uint32_t e, const Shading& s, const Cyli
 
 }  // namespace
 
+Status CylinderOptions::Validate() const {
+  const double kHuge = 1e9;
+  for (const Status& s : {
+           InRange("cylinders.max_angle", max_angle, 0, kHalfPi),
+           InRange("cylinders.min_side_ratio", min_side_ratio, 0, kHuge),
+           InRange("cylinders.max_side_ratio", max_side_ratio, 0, kHuge),
+           InRange("cylinders.min_side_balance", min_side_balance, 0, 1),
+           InRange("cylinders.min_far_cap_ratio", min_far_cap_ratio, 0, kHuge),
+           InRange("cylinders.min_far_support", min_far_support, 0, 1),
+           InRange("cylinders.max_one_cap_geometry", max_one_cap_geometry, 0, kHuge),
+           InRange("cylinders.min_polarity", min_polarity, 0, 1),
+           InRange("cylinders.min_body_shading", min_body_shading, 0, kHuge),
+           InRange("cylinders.max_shading_along", max_shading_along, 0, kHuge),
+           InRange("cylinders.mask_overlap", mask_overlap, 0, 1),
+           InRange("cylinders.max_interior_edges", max_interior_edges, 0, 1),
+           InRange("cylinders.interior_shrink", interior_shrink, 0.05, 1),
+           InRange("cylinders.min_inner_support", min_inner_support, 0, 1),
+           InRange("cylinders.min_inner_contrast", min_inner_contrast, -1, 1),
+           InRange("cylinders.min_silhouette_roundness", min_silhouette_roundness, 0, 1),
+           InRange("cylinders.max_silhouette_roundness", max_silhouette_roundness, 0, 1),
+           InRange("cylinders.max_cap_face_edges", max_cap_face_edges, 0, 1),
+           InRange("cylinders.min_near_rim_radius", min_near_rim_radius, 0, kHuge),
+           InRange("cylinders.min_rim_span", min_rim_span, 0, kPi),
+           InRange("cylinders.min_near_rim_span", min_near_rim_span, 0, 2 * kPi),
+           InRange("cylinders.min_rim_radius_ratio", min_rim_radius_ratio, 0, 1),
+           InRange("cylinders.max_rim_axis_angle", max_rim_axis_angle, 0, kHalfPi),
+           InRange("cylinders.max_rims_body_edges", max_rims_body_edges, 0, 1),
+           InRange("cylinders.max_rims_body_along", max_rims_body_along, 0, kHuge),
+       }) {
+    if (!s.ok()) return s;
+  }
+  if (min_side_ratio > max_side_ratio) {
+    return InvalidArgument("cylinders.min_side_ratio exceeds cylinders.max_side_ratio");
+  }
+  if (min_silhouette_roundness > max_silhouette_roundness) {
+    return InvalidArgument(
+        "cylinders.min_silhouette_roundness exceeds cylinders.max_silhouette_roundness");
+  }
+  return Status::Ok();
+}
+
 const char* CylinderKindName(CylinderKind kind) {
   switch (kind) {
     case CylinderKind::kTwoCaps:

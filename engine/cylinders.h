@@ -56,6 +56,7 @@
 #include "engine/flat_hash.h"
 #include "engine/geometry.h"
 #include "engine/line_grouping.h"
+#include "engine/status.h"
 
 namespace gestalt {
 
@@ -172,6 +173,8 @@ struct CylinderOptions {
   // across 1.2-2.2 (docs/RESULTS.md).
   double max_rims_body_edges = 0.15;
   double max_rims_body_along = 1.0;
+  // Each option in its range (the message names it), e.g. for `gestalt detect --set`.
+  Status Validate() const;
 };
 
 enum class CylinderKind : uint8_t {

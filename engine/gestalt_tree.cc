@@ -224,6 +224,8 @@ Status GestaltOptions::Validate() const {
     return InvalidArgument("rectangles.max_side_angle must be > 0");
   }
   if (!(flaps.min_bend >= 0)) return InvalidArgument("flaps.min_bend must be >= 0");
+  if (Status s = cylinders.Validate(); !s.ok()) return s;
+  if (Status s = cones.Validate(); !s.ok()) return s;
   return Status::Ok();
 }
 

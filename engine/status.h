@@ -3,6 +3,7 @@
 // (GESTALT_CHECK); "nothing found" is a normal, successful result.
 #pragma once
 
+#include <cstdio>
 #include <string>
 #include <utility>
 
@@ -31,5 +32,14 @@ inline Status InvalidArgument(std::string m) {
 inline Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
 inline Status Unsupported(std::string m) { return {StatusCode::kUnsupported, std::move(m)}; }
 inline Status DataLoss(std::string m) { return {StatusCode::kDataLoss, std::move(m)}; }
+
+// An option's value within [lo, hi], or an InvalidArgument naming it (`name` as in `gestalt
+// detect --set`).
+inline Status InRange(const std::string& name, double value, double lo, double hi) {
+  if (value >= lo && value <= hi) return Status::Ok();  // false for NaN
+  char range[96];
+  std::snprintf(range, sizeof(range), " must be in [%g, %g], got %g", lo, hi, value);
+  return InvalidArgument(name + range);
+}
 
 }  // namespace gestalt

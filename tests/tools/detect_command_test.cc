@@ -356,6 +356,14 @@ TEST(GestaltCli, SetOverridesAThresholdAndRejectsUnknownNamesAndBadValues) {
   const Result range = RunGestalt({"detect", "-q", "--set", "closures.max_paths=0", img}, dir);
   EXPECT_EQ(range.exit_code, 2);
   EXPECT_NE(range.err.find("max_paths"), std::string::npos) << range.err;
+  const Result support =
+      RunGestalt({"detect", "-q", "--set", "cylinders.min_inner_support=1.5", img}, dir);
+  EXPECT_EQ(support.exit_code, 2);
+  EXPECT_NE(support.err.find("cylinders.min_inner_support must be in [0"), std::string::npos)
+      << support.err;
+  const Result apex = RunGestalt({"detect", "-q", "--set", "cones.max_apex_angle=-1", img}, dir);
+  EXPECT_EQ(apex.exit_code, 2);
+  EXPECT_NE(apex.err.find("cones.max_apex_angle"), std::string::npos) << apex.err;
 }
 
 TEST(GestaltCli, UnusableOutputFolderIsAnError) {
