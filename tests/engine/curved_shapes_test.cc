@@ -322,6 +322,20 @@ struct DrawnDrum {
   cv::Mat image;
 };
 
+// Every unmasked cylinder of `kind` has its near cap within 3 px of `near`, its near rim's arc
+// and (`far_arc`) the far one's, and a smooth body.
+void ExpectNearCap(const CylinderStore& c, CylinderKind kind, const Ellipse& near, bool far_arc) {
+  for (uint32_t i = 0; i < c.Size(); ++i) {
+    const CylinderId id(i);
+    if (c.masked(id) || c.kind(id) != kind) continue;
+    EXPECT_NE(c.arc(id, 0), CylinderId::kInvalid);
+    EXPECT_EQ(c.arc(id, 1) != CylinderId::kInvalid, far_arc);
+    const Ellipse& cap = c.cap(id, 0);
+    EXPECT_LT(Distance(Vec2{cap.cx, cap.cy}, Vec2{near.cx, near.cy}), 3.0);
+    EXPECT_LE(c.body_edges(id), 0.15);
+  }
+}
+
 TEST(Cylinders, DrumIsFoundByItsRims) {
   const DrawnDrum drum(false);
   Frame f(drum.image);
@@ -329,19 +343,13 @@ TEST(Cylinders, DrumIsFoundByItsRims) {
   const CylinderStore& c = f.tree.cylinders();
   ASSERT_EQ(UnmaskedOfKind(c, CylinderKind::kRims), 1u);
   EXPECT_GE(BestCylinderIoU(f.tree, drum.truth), kMinIoU);
-  for (uint32_t i = 0; i < c.Size(); ++i) {
-    const CylinderId id(i);
-    if (c.masked(id) || c.kind(id) != CylinderKind::kRims) continue;
-    EXPECT_TRUE(c.arc(id, 0) != CylinderId::kInvalid && c.arc(id, 1) != CylinderId::kInvalid);
-    const Ellipse& near = c.cap(id, 0);
-    EXPECT_LT(Distance(Vec2{near.cx, near.cy}, Vec2{drum.near.cx, drum.near.cy}), 3.0);
-    EXPECT_LE(c.body_edges(id), 0.15);
-  }
+  ExpectNearCap(c, CylinderKind::kRims, drum.near, /*far_arc=*/true);
+  // Without ways 4 and 5 nothing else finds it (its sides are too short for lines).
   GestaltOptions off;
   off.cylinders.rims = false;
   Frame without(drum.image, off);
   without.tree.Run(Budget::Cycles(kManyCycles));
-  EXPECT_EQ(UnmaskedOfKind(without.tree.cylinders(), CylinderKind::kRims), 0u);
+  EXPECT_LT(BestCylinderIoU(without.tree, drum.truth, /*masked_too=*/true), 0.5);
 }
 
 // The drum with its far end behind a box (the far cap's centre at x = 150.8): no far rim,
@@ -356,19 +364,12 @@ TEST(Cylinders, HalfHiddenDrumIsFoundByItsNearRim) {
   // The hidden part is not guessed: the hypothesis ends at the box (the truth's hull runs
   // 10 px on).
   EXPECT_GE(BestCylinderIoU(f.tree, drum.truth), 0.6);
-  for (uint32_t i = 0; i < c.Size(); ++i) {
-    const CylinderId id(i);
-    if (c.masked(id) || c.kind(id) != CylinderKind::kNearRim) continue;
-    EXPECT_NE(c.arc(id, 0), CylinderId::kInvalid);
-    EXPECT_EQ(c.arc(id, 1), CylinderId::kInvalid);
-    const Ellipse& near = c.cap(id, 0);
-    EXPECT_LT(Distance(Vec2{near.cx, near.cy}, Vec2{drum.near.cx, drum.near.cy}), 3.0);
-  }
+  ExpectNearCap(c, CylinderKind::kNearRim, drum.near, /*far_arc=*/false);
   GestaltOptions off;
   off.cylinders.near_rims = false;
   Frame without(drum.image, off);
   without.tree.Run(Budget::Cycles(kManyCycles));
-  EXPECT_EQ(UnmaskedOfKind(without.tree.cylinders(), CylinderKind::kNearRim), 0u);
+  EXPECT_LT(BestCylinderIoU(without.tree, drum.truth, /*masked_too=*/true), 0.5);
 }
 
 // The same outline and near cap over a checkered body: the rims and the inner rim are there,
