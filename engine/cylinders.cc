@@ -696,6 +696,13 @@ void CylinderFormer::TryRims(const ArcStore& arcs, std::vector<CylinderId>& out)
       rim_arcs_.push_back(i);
     }
   }
+  // By centre x, so that each arc meets only those whose centres can be close enough: two
+  // rims' centres lie at most kMaxRimSideRatio diameters of the larger cap apart.
+  std::sort(rim_arcs_.begin(), rim_arcs_.end(), [&](uint32_t i, uint32_t j) {
+    const float xi = arcs.geometry(ArcId(i)).cx, xj = arcs.geometry(ArcId(j)).cx;
+    return xi != xj ? xi < xj : i < j;
+  });
+  const double reach = kMaxRimSideRatio * 2 * kMaxRimRadius;
   const double cos_axis = std::cos(options_.max_rim_axis_angle);
   for (std::size_t x = 0; x < rim_arcs_.size(); ++x) {
     const ArcGeometry& p = arcs.geometry(ArcId(rim_arcs_[x]));
@@ -704,6 +711,8 @@ void CylinderFormer::TryRims(const ArcStore& arcs, std::vector<CylinderId>& out)
     const Vec2 up{std::cos(mp), std::sin(mp)};  // p's middle, from its centre
     for (std::size_t y = x + 1; y < rim_arcs_.size(); ++y) {
       const ArcGeometry& q = arcs.geometry(ArcId(rim_arcs_[y]));
+      if (q.cx - p.cx > reach) break;
+      if (std::abs(q.cy - p.cy) > reach) continue;
       if (std::min(p.r, q.r) < options_.min_rim_radius_ratio * std::max(p.r, q.r)) continue;
       if (std::max(p.span, q.span) < options_.min_near_rim_span) continue;
       const Vec2 cq{q.cx, q.cy};
