@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace gestalt {
 namespace {
@@ -52,15 +53,16 @@ constexpr double kInnerRimControl = 3.5;
 // size about its centre, clear of the rim's edgels and their 1 px spread for caps of A >= 5 px.
 constexpr int kCapFacePoints = 16;
 constexpr double kCapFaceShrink = 0.7;
-// Way 4: rims of caps under 5 px (semi-major) hold no inner rim kInnerRimClearance inside S
-// over kMinInnerRimSamples; sides over this many caps' diameters are long enough for lines
-// (LineOptions' 10 px minimum at the rendered drums' 12 px caps is 0.4 diameters; the
-// drum's own sides reach 0.7 of it where it is seen whole).
+// Ways 4 and 5: rims of caps under 5 px (semi-major) hold no inner rim kInnerRimClearance
+// inside S over kMinInnerRimSamples.
 constexpr double kMinRimRadius = 5.0;
 // Ways 4 and 5 are for sides too short for lines; caps over this radius have sides of at
 // least 20 px at the smallest side ratio (min_side_ratio 0.2 of the diameter), twice the
 // lines' 10 px minimum: ways 1 and 2 find them (and one such silhouette costs up to 1 ms).
 constexpr double kMaxRimRadius = 50.0;
+// Ways 4 and 5: sides over this many caps' diameters are long enough for lines
+// (LineOptions' 10 px minimum at the rendered drums' 12 px caps is 0.4 diameters; the drum's
+// own sides reach 0.7 of it where it is seen whole).
 constexpr double kMaxRimSideRatio = 1.0;
 // Way 4: a circle's arc is a cap's rim only when the cap is nearly round, B / A of 0.7 or
 // more (a flatter half ellipse breaks into short arcs of other radii); the caps' B / A tried
@@ -74,9 +76,9 @@ constexpr double kMinRimCapRatio = 0.7;
 constexpr int kMaxSideGap = 2;
 constexpr double kAxisStep = 0.08726646259971647;
 constexpr double kMinNearRimSides = 0.5;
-// Ways 3 and 4, the body test: pixels of S at least this far (px) inside it and as far outside
-// the near cap (its face and inner rim), so that neither the outline's nor the rim's edgels
-// and their 1 px spread count; with fewer than kMinBodyPixels such pixels the body is too
+// Ways 3-5, the body (tested for ways 4 and 5): pixels of S at least this far (px) inside it and as
+// far outside the near cap (its face and inner rim), so that neither the outline's nor the rim's
+// edgels and their 1 px spread count; with fewer than kMinBodyPixels such pixels the body is too
 // thin to test.
 constexpr double kBodyClearance = 2.0;
 constexpr int kMinBodyPixels = 10;
@@ -94,6 +96,25 @@ double SilhouetteGap(const Ellipse& e, Vec2 p) {
   return r * (1 / q - 1);
 }
 
+// Mean |gradient| across an axis (along `across`) and along it (the normal of `across`) over
+// the pixels added, edge pixels left out: the shading measure of BodyShading and
+// SilhouetteBody.
+struct GradientSums {
+  double across = 0, along = 0;
+  int count = 0;
+  void Add(const EdgeMapView& g, std::size_t i, Vec2 dir) {
+    if (g.state[i] == kEdgePixelState) return;
+    across += std::abs(g.gx[i] * dir.x + g.gy[i] * dir.y);
+    along += std::abs(g.gx[i] * -dir.y + g.gy[i] * dir.x);
+    ++count;
+  }
+  // {across, along}, {-1, -1} without pixels.
+  std::pair<double, double> Means() const {
+    if (count == 0) return {-1, -1};
+    return {across / count, along / count};
+  }
+};
+
 // The body of a silhouette S (see kBodyClearance): inside S, outside the near cap. Its
 // edgels per pixel, and over its other pixels the mean |gradient| across the axis (along
 // `across`, the caps' major axis) and along it (as BodyShading); each -1 when too few pixels
@@ -103,15 +124,14 @@ struct Body {
 };
 Body SilhouetteBody(const uint8_t* edges, int width, int height, const EdgeMapView& g,
                     const Ellipse& s, const Ellipse& near, Vec2 across) {
-  const Vec2 along{-across.y, across.x};
   const long x0 = std::max(0L, RoundToPixel(s.cx - s.a)),
              x1 = std::min(static_cast<long>(width) - 1, RoundToPixel(s.cx + s.a));
   const long y0 = std::max(0L, RoundToPixel(s.cy - s.a)),
              y1 = std::min(static_cast<long>(height) - 1, RoundToPixel(s.cy + s.a));
   // A large S is sampled on a coarser grid: kBodyGrid rows and columns at most.
   const long stride = std::max(1L, static_cast<long>(std::ceil(2 * s.a / kBodyGrid)));
-  int count = 0, hit = 0, shaded = 0;
-  double sum_across = 0, sum_along = 0;
+  int count = 0, hit = 0;
+  GradientSums shading;
   for (long y = y0; y <= y1; y += stride) {
     for (long x = x0; x <= x1; x += stride) {
       const Vec2 p{static_cast<double>(x), static_cast<double>(y)};
@@ -122,19 +142,16 @@ Body SilhouetteBody(const uint8_t* edges, int width, int height, const EdgeMapVi
                             static_cast<std::size_t>(x);
       ++count;
       hit += edges[i] != 0 ? 1 : 0;
-      if (g.gx == nullptr || g.width != width || g.state[i] == kEdgePixelState) continue;
-      sum_across += std::abs(g.gx[i] * across.x + g.gy[i] * across.y);
-      sum_along += std::abs(g.gx[i] * along.x + g.gy[i] * along.y);
-      ++shaded;
+      if (g.gx == nullptr || g.width != width) continue;
+      shading.Add(g, i, across);
     }
   }
   Body b;
   if (count < kMinBodyPixels) return b;
   b.edges = static_cast<double>(hit) / count;
-  if (shaded > 0) {
-    b.across = sum_across / shaded;
-    b.along = sum_along / shaded;
-  }
+  const auto [mean_across, mean_along] = shading.Means();
+  b.across = mean_across;
+  b.along = mean_along;
   return b;
 }
 
@@ -185,9 +202,7 @@ struct Shading {
 Shading BodyShading(const EdgeMapView& g, const Ellipse& near, const Ellipse& far, Vec2 u) {
   if (g.gx == nullptr) return {};
   const Vec2 cn{near.cx, near.cy}, cf{far.cx, far.cy};
-  const Vec2 n{-u.y, u.x};
-  double across = 0, along = 0;
-  int count = 0;
+  GradientSums sums;
   for (const double f : kShadingStations) {
     const Vec2 m = cn + (cf - cn) * f;
     const double half = kShadingWidth * near.a;
@@ -197,14 +212,11 @@ Shading BodyShading(const EdgeMapView& g, const Ellipse& near, const Ellipse& fa
       if (px < 0 || py < 0 || px >= g.width || py >= g.height) continue;
       const std::size_t i = static_cast<std::size_t>(py) * static_cast<std::size_t>(g.width) +
                             static_cast<std::size_t>(px);
-      if (g.state[i] == kEdgePixelState) continue;
-      across += std::abs(g.gx[i] * u.x + g.gy[i] * u.y);
-      along += std::abs(g.gx[i] * n.x + g.gy[i] * n.y);
-      ++count;
+      sums.Add(g, i, u);
     }
   }
-  if (count == 0) return {};
-  return {across / count, along / count};
+  const auto [across, along] = sums.Means();
+  return {across, along};
 }
 
 // Does a cylinder on the registered ellipse e pass the shading tests (CylinderOptions::
@@ -720,15 +732,15 @@ void CylinderFormer::TryRims(const ArcStore& arcs, std::vector<CylinderId>& out)
       const double r = (p.r + q.r) / 2;  // the caps' semi-major axis A
       // The sides (about d long) at least min_side_ratio of a cap's diameter, and at most
       // kMaxRimSideRatio of it: longer sides are lines (ways 1 and 2).
-      if (d < options_.min_side_ratio * 2 * r || d > kMaxRimSideRatio * 2 * r) continue;
+      if (d <= 0 || d < options_.min_side_ratio * 2 * r || d > kMaxRimSideRatio * 2 * r) continue;
       const Vec2 u = (cp - cq) * (1 / d);  // from q's centre to p's
       const double mq = q.start_angle + q.span / 2;
       const Vec2 uq{std::cos(mq), std::sin(mq)};
       if (Dot(up, u) < cos_axis || Dot(uq, u) > -cos_axis) continue;
       // S: through both arcs' outermost points along u, as wide as the caps.
+      // (S.a = (d + p.r + q.r) / 2 > S.b = r for d > 0.)
       const Ellipse s = SilhouetteThrough(cp + u * p.r, cq - u * q.r, r);
       const Vec2 c{s.cx, s.cy};
-      if (s.a <= s.b) continue;
       const CylinderId id =
           FormFromSilhouette(s, CylinderKind::kRims, CylinderId::kInvalid,
                              arcs.length(ArcId(rim_arcs_[x])) + arcs.length(ArcId(rim_arcs_[y])),
@@ -770,10 +782,10 @@ void CylinderFormer::TryNearRims(const ArcStore& arcs, std::vector<CylinderId>& 
     // where the sides from the cap's vertices reach farthest, both of them.
     double best_reach = 0, best_phi = 0;
     const int steps = static_cast<int>(std::floor(options_.max_rim_axis_angle / kAxisStep));
+    const double longest = kMaxRimSideRatio * 2 * r;
     for (int k = -steps; k <= steps; ++k) {
       const double phi = mid + kPi + k * kAxisStep;
       const Vec2 u{std::cos(phi), std::sin(phi)}, n{-u.y, u.x};
-      const double longest = kMaxRimSideRatio * 2 * r;
       const double r0 = SideReach(c + n * r, u, longest), r1 = SideReach(c - n * r, u, longest);
       if (std::min(r0, r1) < options_.min_side_balance * std::max(r0, r1)) continue;
       const double reach = (r0 + r1) / 2;
@@ -789,9 +801,9 @@ void CylinderFormer::TryNearRims(const ArcStore& arcs, std::vector<CylinderId>& 
     // S from the arc's outermost point to the far cap's, taken as round as the arc (the far
     // rim unseen: beyond an occluder, or too faint for an arc).
     const Vec2 outer_near = c - u * r;
+    // (S.a = best_reach / 2 + r > S.b = r.)
     const Ellipse s = SilhouetteThrough(outer_near, c + u * (best_reach + r), r);
     const Vec2 m{s.cx, s.cy};
-    if (s.a <= s.b) continue;
     const double near_side = Dot(outer_near - m, EllipseAxis(s)) > 0 ? 1.0 : -1.0;
     const CylinderId id =
         FormFromSilhouette(s, CylinderKind::kNearRim, CylinderId::kInvalid,
@@ -860,12 +872,10 @@ CylinderId CylinderFormer::FormFromSilhouette(const Ellipse& s, CylinderKind kin
       }
       const double ctl = control_used > 0 ? static_cast<double>(control) / control_used : 0.0;
       if (sup - ctl < options_.min_inner_contrast) continue;
-      if (sup > best) {
-        best = sup;
-        best_b = big_b;
-        best_side = side;
-        best_m = used;
-      }
+      best = sup;
+      best_b = big_b;
+      best_side = side;
+      best_m = used;
     }
   }
   if (best < options_.min_inner_support) return CylinderId();
