@@ -62,6 +62,10 @@ gestalt_add_benchmark(engine search_index_benchmark
 gestalt_add_benchmark(engine ellipses_benchmark
   SOURCES engine/ellipses_benchmark.cc
   DEPS gestalt::pipeline gestalt::bench_inputs)
+# The cylinder ways that run once per frame before growth (drums, engine/cylinders.h).
+gestalt_add_benchmark(engine drums_benchmark
+  SOURCES engine/drums_benchmark.cc
+  DEPS gestalt::engine gestalt::bench_inputs)
 
 # Largest GestaltTree::Used() counts over image folders (GestaltCapacity's defaults) and the
 # Gestalt stage's allocations per frame, with or without that reservation. Counts operator new
