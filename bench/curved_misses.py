@@ -2,7 +2,7 @@
 """Where cylinders and cones are lost (issue 6): for every counted ground-truth cylinder and
 cone (visible_fraction >= 0.5) of a rendered set, is it detected (a shape of its class at
 IoU >= 0.5, as shared/eval/evaluate.py matches), and did the ellipse stage find one of its caps
-(an unmasked ellipse in gestalts.ellipses near a GT cap: centre within max(2, 0.3 b + 0.1 a) px,
+(an unmasked ellipse in gestalts.stage_ellipses near a GT cap: centre within max(2, 0.3 b + 0.1 a) px,
 a within 25 %, b within 40 % + 1 px)? Or, failing that, one of the cap candidates in
 gestalts.cap_ellipses (laxer ellipses that only the cylinder formers use)? Cylinders and cones
 are found through their caps, so these columns bound the first for the ellipse-based ways.
@@ -42,7 +42,8 @@ def main():
         if not os.path.exists(res_path):
             continue
         res = json.load(open(res_path))
-        ellipses = res.get("gestalts", {}).get("ellipses", [])
+        g = res.get("gestalts", {})
+        ellipses = g.get("stage_ellipses", g.get("ellipses", []))
         caps = res.get("gestalts", {}).get("cap_ellipses", [])
         for o in gt["objects"]:
             if o["type"] not in ("cylinder", "cone") or o["visible_fraction"] < 0.5:

@@ -29,6 +29,7 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   cubes_.Prepare(options.cubes, edge_map_.data(), w, h);
   cylinders_.Prepare(options.cylinders, edge_map_.data(), w, h, gradient);
   cones_.Prepare(options.cones, edge_map_.data(), w, h, gradient);
+  verdict_options_ = options.verdicts;
   silhouettes_done_ = false;
 }
 
@@ -226,6 +227,7 @@ Status GestaltOptions::Validate() const {
   if (!(flaps.min_bend >= 0)) return InvalidArgument("flaps.min_bend must be >= 0");
   if (Status s = cylinders.Validate(); !s.ok()) return s;
   if (Status s = cones.Validate(); !s.ok()) return s;
+  if (Status s = verdicts.Validate(); !s.ok()) return s;
   return Status::Ok();
 }
 

@@ -21,6 +21,7 @@
 #include "engine/cones.h"
 #include "engine/cubes.h"
 #include "engine/cylinders.h"
+#include "engine/ellipse_verdicts.h"
 #include "engine/flaps.h"
 #include "engine/line_grouping.h"
 #include "engine/rectangles.h"
@@ -36,6 +37,7 @@ struct GestaltOptions {
   CubeOptions cubes;
   CylinderOptions cylinders;
   ConeOptions cones;
+  EllipseVerdictOptions verdicts;
   Status Validate() const;
 };
 
@@ -157,6 +159,11 @@ class GestaltTree {
   const CylinderStore& cylinders() const { return cylinders_.cylinders(); }
   const ConeStore& cones() const { return cones_.cones(); }
   GestaltCounts counts() const;
+  // The ellipses' verdicts after the cylinders so far (engine/ellipse_verdicts.h): which of
+  // the registered ellipses the frame reports. Computed on each call; reuses `out`'s room.
+  void JudgeEllipses(EllipseVerdicts& out) const {
+    gestalt::JudgeEllipses(grouper_, cylinders(), verdict_options_, out);
+  }
 
  private:
   void Propagate(const JunctionEvent& e, const GestaltObserver& observer);
@@ -175,7 +182,8 @@ class GestaltTree {
   std::vector<CubeId> new_cubes_;
   std::vector<CylinderId> new_cylinders_;
   std::vector<uint8_t> weak_cylinders_;  // per cylinder: stands on a cap candidate
-  bool silhouettes_done_ = false;        // cylinders' way 3 ran for this frame
+  EllipseVerdictOptions verdict_options_;
+  bool silhouettes_done_ = false;  // cylinders' way 3 ran for this frame
   std::vector<ConeId> new_cones_;
 };
 

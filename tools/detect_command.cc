@@ -194,6 +194,12 @@ constexpr Setting kSettings[] = {
     {"cylinders.silhouettes",
      [](StreamOptions& o, double v) { o.gestalts.cylinders.silhouettes = v != 0; }},
     {"cylinders.rims", [](StreamOptions& o, double v) { o.gestalts.cylinders.rims = v != 0; }},
+    {"verdicts.silhouettes",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.silhouettes = v != 0; }},
+    {"verdicts.silhouette_overlap",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.silhouette_overlap = v; }},
+    {"verdicts.strip_caps",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.strip_caps = v != 0; }},
     {"cylinders.near_rims",
      [](StreamOptions& o, double v) { o.gestalts.cylinders.near_rims = v != 0; }},
     {"cylinders.min_near_rim_radius",
@@ -671,7 +677,9 @@ int RunDetect(const DetectOptions& options) {
       doc["gestalts"]["junctions"] = JunctionsJson(grouper);
       doc["shapes"] = ShapesJson(frame.gestalts);
       AddGestaltsJson(frame.gestalts, doc["gestalts"]);
-      AddCurvesJson(frame.low_level, doc["gestalts"]);
+      EllipseVerdicts verdicts;
+      frame.gestalts.JudgeEllipses(verdicts);
+      AddCurvesJson(frame.low_level, doc["gestalts"], &verdicts);
       const GestaltCounts n = frame.gestalts.counts();
       doc["summary"]["gestalts"] = {{"closures", n.closures},
                                     {"rectangles", n.rectangles},

@@ -438,7 +438,14 @@ template <typename Store, typename Id>
 std::vector<uint32_t> UnmaskedBySig(const Store& store, std::size_t max) {
   std::vector<uint32_t> order;
   for (uint32_t i = 0; i < store.Size(); ++i) {
-    if (!store.masked_by(Id(i)).valid()) order.push_back(i);
+    // masked() where the store has it: a cylinder claimed by a cube is masked too.
+    bool masked;
+    if constexpr (requires { store.masked(Id(i)); }) {
+      masked = store.masked(Id(i));
+    } else {
+      masked = store.masked_by(Id(i)).valid();
+    }
+    if (!masked) order.push_back(i);
   }
   std::stable_sort(order.begin(), order.end(),
                    [&](uint32_t a, uint32_t b) { return store.sig(Id(a)) > store.sig(Id(b)); });
@@ -479,7 +486,8 @@ void DrawArcs(cv::Mat& bgr, const ArcStore& arcs) {
 }
 }  // namespace
 
-void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts) {
+void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts,
+                   const EllipseVerdicts* verdicts) {
   nlohmann::json arcs = nlohmann::json::array();
   const ArcStore& as = low_level.arcs();
   for (uint32_t i = 0; i < as.Size(); ++i) {
@@ -487,19 +495,44 @@ void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts) {
     arcs.push_back({Round2(g.cx), Round2(g.cy), Round2(g.r), Round2(g.start_angle * kDegrees),
                     Round2(g.span * kDegrees)});
   }
-  // The reported ellipses, then the cap candidates: the grouper registers them in this order,
-  // so an ellipse index i of the cylinders and E-junctions is ellipses[i], or
-  // cap_ellipses[i - ellipses.size()].
-  nlohmann::json ellipses = nlohmann::json::array();
+  // The stage's reported ellipses, then the cap candidates: the grouper registers the unmasked
+  // ones in this order, so an ellipse id i of the cylinders and E-junctions is
+  // stage_ellipses[i], or cap_ellipses[i - stage_ellipses.size()].
+  nlohmann::json stage = nlohmann::json::array();
   nlohmann::json caps = nlohmann::json::array();
+  std::vector<const Ellipse*> registered;
   const EllipseStore& es = low_level.ellipses();
   for (uint32_t i = 0; i < es.Size(); ++i) {
     const EllipseId id(i);
     if (es.masked_by(id).valid()) continue;
-    (es.cap_only(id) ? caps : ellipses).push_back(EllipseJson(es.ellipse(id)));
+    (es.cap_only(id) ? caps : stage).push_back(EllipseJson(es.ellipse(id)));
+    registered.push_back(&es.ellipse(id));
+  }
+  // gestalts.ellipses: what the frame reports after the cylinders' verdicts (the stage's
+  // ellipses without their silhouettes, then the confirmed caps), with their ids.
+  const bool judged = verdicts != nullptr && verdicts->verdict.size() == registered.size();
+  nlohmann::json ellipses = nlohmann::json::array();
+  nlohmann::json ids = nlohmann::json::array();
+  nlohmann::json changes = nlohmann::json::array();
+  for (uint32_t e = 0; e < registered.size(); ++e) {
+    const EllipseVerdict v =
+        judged ? verdicts->verdict[e]
+               : (e < stage.size() ? EllipseVerdict::kReported : EllipseVerdict::kCandidate);
+    if (IsReported(v)) {
+      ellipses.push_back(EllipseJson(*registered[e]));
+      ids.push_back(e);
+    }
+    if (v == EllipseVerdict::kSilhouette || v == EllipseVerdict::kConfirmedCap) {
+      changes.push_back({{"id", e},
+                         {"verdict", EllipseVerdictName(v)},
+                         {"cylinder", IdOrNullJson(verdicts->by[e])}});
+    }
   }
   gestalts["arcs"] = std::move(arcs);
   gestalts["ellipses"] = std::move(ellipses);
+  gestalts["ellipse_ids"] = std::move(ids);
+  gestalts["ellipse_verdicts"] = std::move(changes);
+  gestalts["stage_ellipses"] = std::move(stage);
   gestalts["cap_ellipses"] = std::move(caps);
 }
 
@@ -584,11 +617,13 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
   }
   shape_label += ", cyl./cones " + std::to_string(curved);
   if (low_level != nullptr) {
-    const EllipseStore& es = low_level->ellipses();
+    // The reported ellipses after the cylinders' verdicts, as gestalts.ellipses.
+    EllipseVerdicts verdicts;
+    tree.JudgeEllipses(verdicts);
     int ellipses = 0;
-    for (uint32_t i = 0; i < es.Size(); ++i) {
-      if (!es.reported(EllipseId(i))) continue;
-      DrawEllipse(shapes, es.ellipse(EllipseId(i)), cv::Scalar(255, 0, 255), 2);
+    for (uint32_t e = 0; e < verdicts.verdict.size(); ++e) {
+      if (!IsReported(verdicts.verdict[e])) continue;
+      DrawEllipse(shapes, g.ellipse(e), cv::Scalar(255, 0, 255), 2);
       ++ellipses;
     }
     shape_label += ", ellipses " + std::to_string(ellipses);

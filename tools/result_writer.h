@@ -92,9 +92,14 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
                          cv::Mat& panels, const LowLevelFrame* low_level = nullptr);
 
 // gestalts.arcs as [cx, cy, r, start_deg, span_deg] (the arc runs from start_deg through
-// start_deg + span_deg, angles from +x toward +y) and gestalts.ellipses as the unmasked
-// ellipses [cx, cy, a, b, angle_deg] (a >= b, angle of the a-axis from +x toward +y in
-// [0, 180)), best first.
-void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts);
+// start_deg + span_deg, angles from +x toward +y); gestalts.stage_ellipses (the ellipse
+// stage's reported ones, best first) and gestalts.cap_ellipses (its cap candidates) as
+// [cx, cy, a, b, angle_deg] (a >= b, angle of the a-axis from +x toward +y in [0, 180));
+// gestalts.ellipses, the ellipses the frame reports, with their ids (gestalts.ellipse_ids) and
+// the verdicts that changed a stage's report (gestalts.ellipse_verdicts): with `verdicts`
+// (GestaltTree::JudgeEllipses of this frame), the stage's ellipses less the cylinders'
+// silhouettes, then the confirmed caps; without, the stage's ellipses.
+void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts,
+                   const EllipseVerdicts* verdicts = nullptr);
 
 }  // namespace gestalt

@@ -431,6 +431,62 @@ TEST(Cylinders, StripCapOnAShadedBodyOnly) {
   EXPECT_GE(BestCylinderIoU(flat_lax.tree, truth, true), kMinIoU);
 }
 
+// The ellipses' verdicts (engine/ellipse_verdicts.h): the drum's silhouette is reported by
+// the ellipse stage, but it is the cylinder's outline, not a cap; the same ellipse with no
+// drum behind it stays reported.
+TEST(EllipseVerdicts, DrumSilhouetteIsNoCap) {
+  EllipseVerdicts v;
+  const GivenSilhouette drum(DrawDrum(100));
+  drum.tree.JudgeEllipses(v);
+  ASSERT_EQ(v.verdict.size(), 1u);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kSilhouette);
+  ASSERT_TRUE(v.by[0].valid());
+  EXPECT_FALSE(drum.tree.cylinders().masked(v.by[0]));
+  cv::Mat plain = FlatImage(kSize, 200);
+  FillPolygon(plain, EllipsePoints(kDrumSilhouette), 80);
+  GivenSilhouette(plain).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kReported);
+  EXPECT_FALSE(v.by[0].valid());
+  GestaltOptions off;
+  off.verdicts.silhouettes = false;
+  GivenSilhouette(DrawDrum(100), off).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kReported);
+}
+
+// A strip is a cap candidate; a one-cap cylinder on a shaded body confirms it as a cap, a flat
+// body (a box's thin top face) does not.
+TEST(EllipseVerdicts, StripOnAShadedBodyIsACap) {
+  EllipseVerdicts v;
+  std::vector<cv::Point2d> truth;
+  const GivenEllipse shaded(DrawThinTopped(true, truth), kThinTop, true);
+  shaded.tree.JudgeEllipses(v);
+  ASSERT_EQ(v.verdict.size(), 1u);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kConfirmedCap);
+  ASSERT_TRUE(v.by[0].valid());
+  EXPECT_EQ(shaded.tree.cylinders().kind(v.by[0]), CylinderKind::kOneCap);
+  GivenEllipse(DrawThinTopped(false, truth), kThinTop, true).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kCandidate);
+  GestaltOptions off;
+  off.verdicts.strip_caps = false;
+  GivenEllipse(DrawThinTopped(true, truth), kThinTop, true, off).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kCandidate);
+}
+
+TEST(EllipseVerdicts, OverlapOfFilledEllipses) {
+  const Ellipse e{100, 80, 30, 12, 0.4};
+  EXPECT_NEAR(EllipseOverlap(e, e), 1.0, 1e-9);
+  // One inside the other: the ratio of the areas.
+  EXPECT_NEAR(EllipseOverlap(Ellipse{0, 0, 10, 10, 0}, Ellipse{0, 0, 20, 20, 0}), 0.25, 1e-3);
+  EXPECT_NEAR(EllipseOverlap(Ellipse{0, 0, 20, 10, 0}, Ellipse{0, 0, 20, 5, 0}), 0.5, 1e-3);
+  EXPECT_EQ(EllipseOverlap(e, Ellipse{200, 80, 30, 12, 0.4}), 0.0);
+  // Crossed at right angles: symmetric, and between the inner square's share and the areas'.
+  const Ellipse turned{100, 80, 30, 12, 0.4 + kPi / 2};
+  const double v = EllipseOverlap(e, turned);
+  EXPECT_NEAR(v, EllipseOverlap(turned, e), 1e-9);
+  EXPECT_GT(v, 0.2);
+  EXPECT_LT(v, 0.5);
+}
+
 TEST(Cylinders, EllipseAloneIsNoCylinder) {
   cv::Mat img = FlatImage(kSize, 200);
   FillPolygon(img, EllipsePoints(Ellipse{160, 130, 60, 30, 0.3}), 80);

@@ -474,6 +474,10 @@ TEST(GestaltCli, EllipseScorerAcceptsOutputAndFindsTheDrawnEllipse) {
   EXPECT_NEAR(ellipses[0][2].get<double>(), kA, 1.0);
   EXPECT_NEAR(ellipses[0][3].get<double>(), kB, 1.0);
   EXPECT_NEAR(ellipses[0][4].get<double>(), kAngleDegrees, 1.0);
+  // No cylinder here: the frame reports the stage's one ellipse, with its id and no verdict.
+  EXPECT_EQ(doc["gestalts"]["stage_ellipses"], ellipses);
+  EXPECT_EQ(doc["gestalts"]["ellipse_ids"], nlohmann::json::array({0}));
+  EXPECT_TRUE(doc["gestalts"]["ellipse_verdicts"].empty()) << doc["gestalts"].dump();
   ASSERT_TRUE(doc["gestalts"]["arcs"].is_array());
   EXPECT_FALSE(doc["gestalts"]["arcs"].empty());
   for (const nlohmann::json& arc : doc["gestalts"]["arcs"]) {

@@ -1,0 +1,160 @@
+#include "engine/ellipse_verdicts.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <span>
+
+#include "engine/ext_ellipses.h"
+#include "engine/geometry.h"
+
+namespace gestalt {
+namespace {
+
+constexpr int kEllipseVertices = 64;  // inscribed polygon: area 1 - sin(2pi/64)/(2pi/64) = 0.16 %
+constexpr int kCapVertices = 32;      // per cap of a cylinder's hull, as CylinderStore::Outline
+constexpr std::size_t kMaxClip = 2 * kEllipseVertices + 2 * kCapVertices + 8;
+
+using Polygon = std::array<Vec2, kMaxClip>;
+
+std::size_t EllipsePolygon(const Ellipse& e, int n, std::span<Vec2> out) {
+  for (int i = 0; i < n; ++i) out[i] = EllipsePoint(e, 2 * M_PI * i / n);
+  return static_cast<std::size_t>(n);
+}
+
+// Area of the intersection of two convex polygons, both with positive shoelace area (image
+// coordinates: clockwise on screen), by Sutherland-Hodgman clipping of `a` by `b`'s edges.
+double ConvexIntersectionArea(std::span<const Vec2> a, std::span<const Vec2> b) {
+  Polygon in, out;
+  std::size_t n = a.size();
+  std::copy(a.begin(), a.end(), in.begin());
+  for (std::size_t j = 0; j < b.size() && n > 0; ++j) {
+    const Vec2 c1 = b[j], c2 = b[(j + 1) % b.size()], edge = c2 - c1;
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 p = in[i], q = in[(i + 1) % n];
+      const double sp = Cross(edge, p - c1), sq = Cross(edge, q - c1);
+      if (sp >= 0 && m < out.size()) out[m++] = p;
+      if ((sp >= 0) != (sq >= 0) && m < out.size()) out[m++] = p + (q - p) * (sp / (sp - sq));
+    }
+    n = m;
+    std::copy(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(m), in.begin());
+  }
+  return n >= 3 ? PolygonArea(std::span<const Vec2>(in.data(), n)) : 0.0;
+}
+
+double ConvexOverlap(std::span<const Vec2> a, std::span<const Vec2> b) {
+  const double inter = ConvexIntersectionArea(a, b);
+  const double uni = PolygonArea(a) + PolygonArea(b) - inter;
+  return uni > 0 ? inter / uni : 0.0;
+}
+
+}  // namespace
+
+Status EllipseVerdictOptions::Validate() const {
+  return InRange("verdicts.silhouette_overlap", silhouette_overlap, 0, 1);
+}
+
+const char* EllipseVerdictName(EllipseVerdict v) {
+  switch (v) {
+    case EllipseVerdict::kReported:
+      return "reported";
+    case EllipseVerdict::kSilhouette:
+      return "silhouette";
+    case EllipseVerdict::kCandidate:
+      return "candidate";
+    case EllipseVerdict::kConfirmedCap:
+      return "confirmed_cap";
+  }
+  return "?";
+}
+
+double EllipseOverlap(const Ellipse& a, const Ellipse& b) {
+  Polygon pa, pb;
+  const std::size_t na = EllipsePolygon(a, kEllipseVertices, pa);
+  const std::size_t nb = EllipsePolygon(b, kEllipseVertices, pb);
+  return ConvexOverlap(std::span<const Vec2>(pa.data(), na), std::span<const Vec2>(pb.data(), nb));
+}
+
+void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
+                   const EllipseVerdictOptions& o, EllipseVerdicts& out) {
+  const uint32_t n = g.ellipse_count();
+  out.verdict.assign(n, EllipseVerdict::kReported);
+  out.by.assign(n, CylinderId());
+  for (uint32_t e = 0; e < n; ++e) {
+    if (g.ellipse_cap_only(e)) out.verdict[e] = EllipseVerdict::kCandidate;
+  }
+  // The unmasked cylinders, strongest first: the first to claim an ellipse is recorded.
+  std::array<Vec2, 2 * kCapVertices> caps;
+  std::array<Vec2, 4 * kCapVertices> hull;
+  Polygon ep, cp;
+  float last_sig = INFINITY;
+  uint32_t last = CylinderId::kInvalid;
+  for (;;) {
+    // Next strongest after (last_sig, last) in (sig desc, id asc) order, without a sort buffer.
+    uint32_t best = CylinderId::kInvalid;
+    for (uint32_t k = 0; k < cylinders.Size(); ++k) {
+      const CylinderId c(k);
+      if (cylinders.masked(c)) continue;
+      const float s = cylinders.sig(c);
+      const bool after =
+          s < last_sig || (s == last_sig && last != CylinderId::kInvalid && k > last);
+      if (!after) continue;
+      if (best == CylinderId::kInvalid || s > cylinders.sig(CylinderId(best))) best = k;
+    }
+    if (best == CylinderId::kInvalid) break;
+    last = best;
+    last_sig = cylinders.sig(CylinderId(best));
+    const CylinderId c(best);
+
+    const uint32_t cap0 = cylinders.ellipse(c, 0);
+    if (o.strip_caps && cylinders.kind(c) == CylinderKind::kOneCap && cap0 < n &&
+        g.ellipse_cap_only(cap0) && g.ellipse_strip(cap0) &&
+        out.verdict[cap0] == EllipseVerdict::kCandidate) {
+      out.verdict[cap0] = EllipseVerdict::kConfirmedCap;
+      out.by[cap0] = c;
+    }
+    if (!o.silhouettes) continue;
+    for (int k = 0; k < 2; ++k) {
+      EllipsePolygon(cylinders.cap(c, k), kCapVertices,
+                     std::span<Vec2>(caps).subspan(static_cast<std::size_t>(k) * kCapVertices));
+    }
+    const std::size_t nh = ConvexHullInto(caps, hull);
+    const std::span<const Vec2> outline(hull.data(), nh);
+    const double outline_area = PolygonArea(outline);
+    Vec2 lo = hull[0], hi = hull[0];
+    for (const Vec2& p : outline) {
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+    }
+    for (uint32_t e = 0; e < n; ++e) {
+      if (out.verdict[e] != EllipseVerdict::kReported) continue;
+      // Cheap necessary conditions first: an overlap of t needs areas within a factor t of
+      // each other, and (above 0.5) the ellipse's centre inside the outline's box -- else half
+      // of the ellipse lies outside it.
+      const Ellipse& el = g.ellipse(e);
+      const double area = M_PI * el.a * el.b;
+      if (area < o.silhouette_overlap * outline_area ||
+          o.silhouette_overlap * area > outline_area) {
+        continue;
+      }
+      if (o.silhouette_overlap > 0.5 &&
+          (el.cx < lo.x || el.cx > hi.x || el.cy < lo.y || el.cy > hi.y))
+        continue;
+      const std::size_t ne = EllipsePolygon(g.ellipse(e), kEllipseVertices, ep);
+      const std::span<const Vec2> ellipse(ep.data(), ne);
+      if (ConvexOverlap(ellipse, outline) < o.silhouette_overlap) continue;
+      bool is_cap = false;
+      for (int k = 0; k < 2 && !is_cap; ++k) {
+        const std::size_t nc = EllipsePolygon(cylinders.cap(c, k), kEllipseVertices, cp);
+        is_cap =
+            ConvexOverlap(ellipse, std::span<const Vec2>(cp.data(), nc)) >= o.silhouette_overlap;
+      }
+      if (is_cap) continue;
+      out.verdict[e] = EllipseVerdict::kSilhouette;
+      out.by[e] = c;
+    }
+  }
+}
+
+}  // namespace gestalt
