@@ -156,6 +156,10 @@ constexpr Setting kSettings[] = {
     {"ellipses.strips", [](StreamOptions& o, double v) { o.low_level.ellipses.strips = v != 0; }},
     {"ellipses.strips_reported",
      [](StreamOptions& o, double v) { o.low_level.ellipses.strips_reported = v != 0; }},
+    {"ellipses.strip_max_angle",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.strip_max_angle = static_cast<float>(v);
+     }},
     {"ellipses.strip_min_line_px",
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.strip_min_line_px = static_cast<float>(v);
