@@ -15,7 +15,8 @@
 // Only strips are confirmed this way, not the arcs' laxer partial cap candidates: those are
 // fitted to 35 % of a rim, and a cylinder standing on one confirms that a cap is there, not
 // the fit's shape (on playground-seq at 50 ms, 2 of 10 such caps overlap their labels by 0.8;
-// 43 of 44 strips do: docs/RESULTS.md, "Ellipses confirmed by cylinders").
+// at 35000 cycles 42 of the 43 confirmed strips do: docs/RESULTS.md, "Ellipses confirmed by
+// cylinders").
 //
 // A function of the tree's state, so it holds at every moment of the anytime loop: more
 // cylinders, more verdicts. Cheap (a polygon overlap per reported ellipse and cylinder), and

@@ -202,12 +202,6 @@ constexpr Setting kSettings[] = {
     {"cylinders.silhouettes",
      [](StreamOptions& o, double v) { o.gestalts.cylinders.silhouettes = v != 0; }},
     {"cylinders.rims", [](StreamOptions& o, double v) { o.gestalts.cylinders.rims = v != 0; }},
-    {"verdicts.silhouettes",
-     [](StreamOptions& o, double v) { o.gestalts.verdicts.silhouettes = v != 0; }},
-    {"verdicts.silhouette_overlap",
-     [](StreamOptions& o, double v) { o.gestalts.verdicts.silhouette_overlap = v; }},
-    {"verdicts.strip_caps",
-     [](StreamOptions& o, double v) { o.gestalts.verdicts.strip_caps = v != 0; }},
     {"cylinders.near_rims",
      [](StreamOptions& o, double v) { o.gestalts.cylinders.near_rims = v != 0; }},
     {"cylinders.min_near_rim_radius",
@@ -245,6 +239,12 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.cones.min_base_support = v; }},
     {"cones.min_base_depth_px",
      [](StreamOptions& o, double v) { o.gestalts.cones.min_base_depth_px = v; }},
+    {"verdicts.silhouettes",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.silhouettes = v != 0; }},
+    {"verdicts.silhouette_overlap",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.silhouette_overlap = v; }},
+    {"verdicts.strip_caps",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.strip_caps = v != 0; }},
 };
 }  // namespace
 
