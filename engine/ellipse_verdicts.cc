@@ -52,7 +52,10 @@ double ConvexOverlap(std::span<const Vec2> a, std::span<const Vec2> b) {
 }  // namespace
 
 Status EllipseVerdictOptions::Validate() const {
-  return InRange("verdicts.silhouette_overlap", silhouette_overlap, 0, 1);
+  if (Status s = InRange("verdicts.silhouette_overlap", silhouette_overlap, 0, 1); !s.ok()) {
+    return s;
+  }
+  return InRange("verdicts.min_arc_cap_support", min_arc_cap_support, 0, 2);
 }
 
 const char* EllipseVerdictName(EllipseVerdict v) {
@@ -77,7 +80,8 @@ double EllipseOverlap(const Ellipse& a, const Ellipse& b) {
 }
 
 void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
-                   const EllipseVerdictOptions& o, EllipseVerdicts& out) {
+                   const EllipseVerdictOptions& o, EllipseVerdicts& out,
+                   const EllipseStore* store) {
   const uint32_t n = g.ellipse_count();
   out.verdict.assign(n, EllipseVerdict::kReported);
   out.by.assign(n, CylinderId());
@@ -108,9 +112,12 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
     const CylinderId c(best);
 
     const uint32_t cap0 = cylinders.ellipse(c, 0);
-    if (o.strip_caps && cylinders.kind(c) == CylinderKind::kOneCap && cap0 < n &&
-        g.ellipse_cap_only(cap0) && g.ellipse_strip(cap0) &&
-        out.verdict[cap0] == EllipseVerdict::kCandidate) {
+    const auto confirmable = [&](uint32_t e) {
+      if (g.ellipse_strip(e)) return o.strip_caps;
+      return store != nullptr && store->support(g.ellipse_id(e)) >= o.min_arc_cap_support;
+    };
+    if (cylinders.kind(c) == CylinderKind::kOneCap && cap0 < n && g.ellipse_cap_only(cap0) &&
+        out.verdict[cap0] == EllipseVerdict::kCandidate && confirmable(cap0)) {
       out.verdict[cap0] = EllipseVerdict::kConfirmedCap;
       out.by[cap0] = c;
     }

@@ -12,11 +12,13 @@
 //    support (docs/RESULTS.md, "Flat caps from pairs of lines"). A one-cap cylinder on such a
 //    strip -- sides at both vertices, the far rim on the edge map, the body shaded across its
 //    axis and not along it -- tells the two apart: the strip is reported as a cap.
-// Only strips are confirmed this way, not the arcs' laxer partial cap candidates: those are
-// fitted to 35 % of a rim, and a cylinder standing on one confirms that a cap is there, not
-// the fit's shape (on playground-seq at 50 ms, 2 of 10 such caps overlap their labels by 0.8;
-// at 35000 cycles 42 of the 43 confirmed strips do: docs/RESULTS.md, "Ellipses confirmed by
-// cylinders").
+// The arcs' laxer partial cap candidates are confirmed the same way only when edgels support
+// them as a whole ellipse's are (min_arc_cap_support, the stage's EllipseOptions::min_support)
+// and they lack only the arcs' coverage: most are fitted to 35 % of a rim, and a cylinder on
+// one confirms that a cap is there, not the fit's shape (on playground-seq at 50 ms, 2 of 10
+// such caps overlap their labels by 0.8, against 42 of the 43 confirmed strips at 35000
+// cycles; the 2 are the ones supported along 0.93 and 0.99 of their perimeter: docs/RESULTS.md,
+// "Ellipses confirmed by cylinders").
 //
 // A function of the tree's state, so it holds at every moment of the anytime loop: more
 // cylinders, more verdicts. Cheap (a polygon overlap per reported ellipse and cylinder), and
@@ -38,6 +40,9 @@ struct EllipseVerdictOptions {
   // shared/eval/evaluate_ellipses.py scores): the ellipse is the outline, and not a cap.
   double silhouette_overlap = 0.8;
   bool strip_caps = true;  // strips that a one-cap cylinder stands on are reported
+  // ... and the arcs' cap candidates supported along this share of their perimeter (above 1:
+  // none). EllipseOptions::min_support's default, the stage's bound for a whole ellipse.
+  double min_arc_cap_support = 0.75;
   Status Validate() const;
 };
 
@@ -45,7 +50,7 @@ enum class EllipseVerdict : uint8_t {
   kReported = 0,      // reported by the ellipse stage, and not a silhouette
   kSilhouette = 1,    // reported by the stage, but a cylinder's outline: not reported
   kCandidate = 2,     // a cap candidate that nothing confirmed: not reported
-  kConfirmedCap = 3,  // a strip that a one-cap cylinder stands on: reported
+  kConfirmedCap = 3,  // a cap candidate that a one-cap cylinder confirms: reported
 };
 const char* EllipseVerdictName(EllipseVerdict v);  // "reported", "silhouette", ...
 inline bool IsReported(EllipseVerdict v) {
@@ -59,8 +64,11 @@ struct EllipseVerdicts {
   std::vector<EllipseVerdict> verdict;
   std::vector<CylinderId> by;
 };
+// `store` (optional): the frame's EllipseStore, for the cap candidates' support; without it
+// only strips are confirmed.
 void JudgeEllipses(const LineGrouper& grouper, const CylinderStore& cylinders,
-                   const EllipseVerdictOptions& options, EllipseVerdicts& out);
+                   const EllipseVerdictOptions& options, EllipseVerdicts& out,
+                   const EllipseStore* store = nullptr);
 
 // The overlap (area of intersection over area of union) of two filled ellipses, each taken
 // as its inscribed polygon of 64 vertices (area within 0.2 %).

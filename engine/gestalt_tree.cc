@@ -30,6 +30,7 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   cylinders_.Prepare(options.cylinders, edge_map_.data(), w, h, gradient);
   cones_.Prepare(options.cones, edge_map_.data(), w, h, gradient);
   verdict_options_ = options.verdicts;
+  ellipses_ = ellipses;
   silhouettes_done_ = false;
 }
 

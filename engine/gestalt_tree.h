@@ -162,7 +162,7 @@ class GestaltTree {
   // The ellipses' verdicts after the cylinders so far (engine/ellipse_verdicts.h): which of
   // the registered ellipses the frame reports. Computed on each call; reuses `out`'s room.
   void JudgeEllipses(EllipseVerdicts& out) const {
-    gestalt::JudgeEllipses(grouper_, cylinders(), verdict_options_, out);
+    gestalt::JudgeEllipses(grouper_, cylinders(), verdict_options_, out, ellipses_);
   }
 
  private:
@@ -183,7 +183,8 @@ class GestaltTree {
   std::vector<CylinderId> new_cylinders_;
   std::vector<uint8_t> weak_cylinders_;  // per cylinder: stands on a cap candidate
   EllipseVerdictOptions verdict_options_;
-  bool silhouettes_done_ = false;  // cylinders' way 3 ran for this frame
+  const EllipseStore* ellipses_ = nullptr;  // the frame's, as given to Prepare()
+  bool silhouettes_done_ = false;           // cylinders' way 3 ran for this frame
   std::vector<ConeId> new_cones_;
 };
 

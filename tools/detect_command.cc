@@ -245,6 +245,8 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.verdicts.silhouette_overlap = v; }},
     {"verdicts.strip_caps",
      [](StreamOptions& o, double v) { o.gestalts.verdicts.strip_caps = v != 0; }},
+    {"verdicts.min_arc_cap_support",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.min_arc_cap_support = v; }},
 };
 }  // namespace
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <opencv2/imgproc.hpp>
+#include <span>
 #include <vector>
 
 #include "engine/gestalt_tree.h"
@@ -198,14 +199,15 @@ const Ellipse kDrumSilhouette{160, 130, 30, 24, 24 * kPi / 180};
 // The frame of `img` (blurred and noisy as a render) with `given` as its one ellipse, in
 // place of the ellipse stage's; a cap candidate with no arcs is a strip (EllipseOptions).
 struct GivenEllipse {
-  GivenEllipse(cv::Mat img, const Ellipse& given, bool cap_only,
-               const GestaltOptions& options = {}) {
+  // `arcs` and `support`: as the store records them (an ellipse with arcs is no strip).
+  GivenEllipse(cv::Mat img, const Ellipse& given, bool cap_only, const GestaltOptions& options = {},
+               std::span<const ArcId> arcs = {}, float support = 1.0f) {
     cv::GaussianBlur(img, img, cv::Size(0, 0), 0.7);
     AddGaussianNoise(img, 2.0, 3);
     RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, low_level);
     const double perimeter = 2 * kPi * std::sqrt((given.a * given.a + given.b * given.b) / 2);
     ellipses.set_cap_only(
-        ellipses.Append(given, 1.0f, 1.0f, static_cast<float>(perimeter), 0.3f, {}), cap_only);
+        ellipses.Append(given, support, 1.0f, static_cast<float>(perimeter), 0.3f, arcs), cap_only);
     tree.Prepare(low_level.lines(), low_level.segments(), low_level.summary(), options, &ellipses,
                  low_level.edge_map());
     tree.Run(Budget::Cycles(kManyCycles));
@@ -454,7 +456,7 @@ TEST(EllipseVerdicts, DrumSilhouetteIsNoCap) {
 }
 
 // A strip is a cap candidate; a one-cap cylinder on a shaded body confirms it as a cap, a flat
-// body (a box's thin top face) does not.
+// body (a box's thin top face) does not; an arcs' cap candidate needs a whole ellipse's support.
 TEST(EllipseVerdicts, StripOnAShadedBodyIsACap) {
   EllipseVerdicts v;
   std::vector<cv::Point2d> truth;
@@ -469,6 +471,12 @@ TEST(EllipseVerdicts, StripOnAShadedBodyIsACap) {
   GestaltOptions off;
   off.verdicts.strip_caps = false;
   GivenEllipse(DrawThinTopped(true, truth), kThinTop, true, off).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kCandidate);
+  // The same cap as an arcs' cap candidate: confirmed when supported as a whole ellipse is.
+  const ArcId arc[] = {ArcId(0)};
+  GivenEllipse(DrawThinTopped(true, truth), kThinTop, true, {}, arc, 0.9f).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kConfirmedCap);
+  GivenEllipse(DrawThinTopped(true, truth), kThinTop, true, {}, arc, 0.5f).tree.JudgeEllipses(v);
   EXPECT_EQ(v.verdict[0], EllipseVerdict::kCandidate);
 }
 
