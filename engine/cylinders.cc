@@ -1,8 +1,11 @@
 #include "engine/cylinders.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
+
+#include "kernels/check.h"
 
 namespace gestalt {
 namespace {
@@ -15,7 +18,6 @@ constexpr double kHalfPi = kPi / 2;
 constexpr double kFarRimSteps = 48;
 constexpr double kFarRimScales[] = {1.0, 0.85, 0.7};
 constexpr int kFarRimPoints = 192;  // samples of the half rim at most (a rim of 380 px)
-constexpr int kOutlinePoints = 32;  // per cap: the hull is within 0.5 % of the true curve
 // Way 2: far-rim samples within kBorder px of the image's border are not tested (the edge
 // detector's 3 x 3 gradient leaves the outermost pixels without edgels), and at least
 // kMinFarRimInside of them must lie inside: a rim mostly beyond the border is a guess.
@@ -349,15 +351,23 @@ CylinderId CylinderStore::Append(CylinderKind kind, const Ellipse& cap0, const E
   return id;
 }
 
-std::vector<Vec2> CylinderStore::Outline(CylinderId c) const {
-  std::vector<Vec2> p;
-  p.reserve(2 * kOutlinePoints);
+std::size_t CylinderStore::OutlineInto(CylinderId c, std::span<Vec2> points,
+                                       std::span<Vec2> hull) const {
+  GESTALT_CHECK(points.size() >= 2 * kOutlinePoints && hull.size() >= 4 * kOutlinePoints);
   for (int k = 0; k < 2; ++k) {
     for (int i = 0; i < kOutlinePoints; ++i) {
-      p.push_back(EllipsePoint(cap(c, k), kCurveTwoPi * i / kOutlinePoints));
+      points[static_cast<std::size_t>(k * kOutlinePoints + i)] =
+          EllipsePoint(cap(c, k), kCurveTwoPi * i / kOutlinePoints);
     }
   }
-  return ConvexHull(std::move(p));
+  return ConvexHullInto(points.first(2 * kOutlinePoints), hull);
+}
+
+std::vector<Vec2> CylinderStore::Outline(CylinderId c) const {
+  std::array<Vec2, 2 * kOutlinePoints> points;
+  std::vector<Vec2> hull(4 * kOutlinePoints);
+  hull.resize(OutlineInto(c, points, hull));
+  return hull;
 }
 
 std::vector<std::size_t> CylinderStore::ColumnSizes() const {

@@ -49,6 +49,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "engine/arcs.h"
@@ -237,8 +238,12 @@ class CylinderStore {
   // The cube whose place a cylinder on a cap candidate takes (ClaimByCylinders), or kInvalid.
   uint32_t claimed_by_cube(CylinderId c) const { return claimed_by_cube_[c.value]; }
   void set_claimed_by_cube(CylinderId c, uint32_t cube) { claimed_by_cube_[c.value] = cube; }
-  // Convex hull of both caps (32 points each): the evaluator's outline.
+  // Convex hull of both caps (kOutlinePoints each): the evaluator's outline.
   std::vector<Vec2> Outline(CylinderId c) const;
+  // The same without allocating: the caps' points into `points` (room for 2 kOutlinePoints),
+  // the hull into `hull` (room for 4 kOutlinePoints); returns the hull's vertex count.
+  std::size_t OutlineInto(CylinderId c, std::span<Vec2> points, std::span<Vec2> hull) const;
+  static constexpr int kOutlinePoints = 32;  // per cap: the hull is within 0.5 % of the curve
   std::vector<std::size_t> ColumnSizes() const;
 
  private:

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <span>
 
 #include "engine/ext_ellipses.h"
@@ -12,13 +13,14 @@ namespace gestalt {
 namespace {
 
 constexpr int kEllipseVertices = 64;  // inscribed polygon: area 1 - sin(2pi/64)/(2pi/64) = 0.16 %
-constexpr int kCapVertices = 32;      // per cap of a cylinder's hull, as CylinderStore::Outline
-constexpr std::size_t kMaxClip = 2 * kEllipseVertices + 2 * kCapVertices + 8;
+// Clipping a polygon of n vertices by one of m leaves at most n + m: an ellipse by a
+// cylinder's outline.
+constexpr std::size_t kMaxClip = kEllipseVertices + 4 * CylinderStore::kOutlinePoints;
 
 using Polygon = std::array<Vec2, kMaxClip>;
 
 std::size_t EllipsePolygon(const Ellipse& e, int n, std::span<Vec2> out) {
-  for (int i = 0; i < n; ++i) out[i] = EllipsePoint(e, 2 * M_PI * i / n);
+  for (int i = 0; i < n; ++i) out[i] = EllipsePoint(e, 2 * std::numbers::pi * i / n);
   return static_cast<std::size_t>(n);
 }
 
@@ -89,28 +91,18 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
     if (g.ellipse_cap_only(e)) out.verdict[e] = EllipseVerdict::kCandidate;
   }
   // The unmasked cylinders, strongest first: the first to claim an ellipse is recorded.
-  std::array<Vec2, 2 * kCapVertices> caps;
-  std::array<Vec2, 4 * kCapVertices> hull;
-  Polygon ep, cp;
-  float last_sig = INFINITY;
-  uint32_t last = CylinderId::kInvalid;
-  for (;;) {
-    // Next strongest after (last_sig, last) in (sig desc, id asc) order, without a sort buffer.
-    uint32_t best = CylinderId::kInvalid;
-    for (uint32_t k = 0; k < cylinders.Size(); ++k) {
-      const CylinderId c(k);
-      if (cylinders.masked(c)) continue;
-      const float s = cylinders.sig(c);
-      const bool after =
-          s < last_sig || (s == last_sig && last != CylinderId::kInvalid && k > last);
-      if (!after) continue;
-      if (best == CylinderId::kInvalid || s > cylinders.sig(CylinderId(best))) best = k;
-    }
-    if (best == CylinderId::kInvalid) break;
-    last = best;
-    last_sig = cylinders.sig(CylinderId(best));
-    const CylinderId c(best);
-
+  out.order.clear();
+  for (uint32_t k = 0; k < cylinders.Size(); ++k) {
+    if (!cylinders.masked(CylinderId(k))) out.order.push_back(k);
+  }
+  std::stable_sort(out.order.begin(), out.order.end(), [&](uint32_t l, uint32_t r) {
+    return cylinders.sig(CylinderId(l)) > cylinders.sig(CylinderId(r));
+  });
+  std::array<Vec2, 2 * CylinderStore::kOutlinePoints> caps;
+  std::array<Vec2, 4 * CylinderStore::kOutlinePoints> hull;
+  Polygon ep;
+  for (const uint32_t k : out.order) {
+    const CylinderId c(k);
     const uint32_t cap0 = cylinders.ellipse(c, 0);
     const auto confirmable = [&](uint32_t e) {
       if (g.ellipse_strip(e)) return o.strip_caps;
@@ -122,11 +114,7 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
       out.by[cap0] = c;
     }
     if (!o.silhouettes) continue;
-    for (int k = 0; k < 2; ++k) {
-      EllipsePolygon(cylinders.cap(c, k), kCapVertices,
-                     std::span<Vec2>(caps).subspan(static_cast<std::size_t>(k) * kCapVertices));
-    }
-    const std::size_t nh = ConvexHullInto(caps, hull);
+    const std::size_t nh = cylinders.OutlineInto(c, caps, hull);
     const std::span<const Vec2> outline(hull.data(), nh);
     const double outline_area = PolygonArea(outline);
     Vec2 lo = hull[0], hi = hull[0];
@@ -140,7 +128,7 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
       // each other, and (above 0.5) the ellipse's centre inside the outline's box -- else half
       // of the ellipse lies outside it.
       const Ellipse& el = g.ellipse(e);
-      const double area = M_PI * el.a * el.b;
+      const double area = std::numbers::pi * el.a * el.b;
       if (area < o.silhouette_overlap * outline_area ||
           o.silhouette_overlap * area > outline_area) {
         continue;
@@ -148,16 +136,14 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
       if (o.silhouette_overlap > 0.5 &&
           (el.cx < lo.x || el.cx > hi.x || el.cy < lo.y || el.cy > hi.y))
         continue;
-      const std::size_t ne = EllipsePolygon(g.ellipse(e), kEllipseVertices, ep);
-      const std::span<const Vec2> ellipse(ep.data(), ne);
-      if (ConvexOverlap(ellipse, outline) < o.silhouette_overlap) continue;
-      bool is_cap = false;
-      for (int k = 0; k < 2 && !is_cap; ++k) {
-        const std::size_t nc = EllipsePolygon(cylinders.cap(c, k), kEllipseVertices, cp);
-        is_cap =
-            ConvexOverlap(ellipse, std::span<const Vec2>(cp.data(), nc)) >= o.silhouette_overlap;
+      const std::size_t ne = EllipsePolygon(el, kEllipseVertices, ep);
+      if (ConvexOverlap(std::span<const Vec2>(ep.data(), ne), outline) < o.silhouette_overlap) {
+        continue;
       }
-      if (is_cap) continue;
+      if (EllipseOverlap(el, cylinders.cap(c, 0)) >= o.silhouette_overlap ||
+          EllipseOverlap(el, cylinders.cap(c, 1)) >= o.silhouette_overlap) {
+        continue;  // one of its caps
+      }
       out.verdict[e] = EllipseVerdict::kSilhouette;
       out.by[e] = c;
     }

@@ -63,6 +63,7 @@ inline bool IsReported(EllipseVerdict v) {
 struct EllipseVerdicts {
   std::vector<EllipseVerdict> verdict;
   std::vector<CylinderId> by;
+  std::vector<uint32_t> order;  // scratch: the unmasked cylinders, strongest first
 };
 // `store` (optional): the frame's EllipseStore, for the cap candidates' support; without it
 // only strips are confirmed.

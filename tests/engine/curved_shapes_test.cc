@@ -338,6 +338,15 @@ void ExpectNearCap(const CylinderStore& c, CylinderKind kind, const Ellipse& nea
   }
 }
 
+// The best outline IoU over all cylinder hypotheses, masked ones too, of `image` grouped
+// with `options` for kManyCycles.
+double BestCylinderIoUWith(const cv::Mat& image, const GestaltOptions& options,
+                           const std::vector<cv::Point2d>& truth) {
+  Frame f(image, options);
+  f.tree.Run(Budget::Cycles(kManyCycles));
+  return BestCylinderIoU(f.tree, truth, /*masked_too=*/true);
+}
+
 TEST(Cylinders, DrumIsFoundByItsRims) {
   const DrawnDrum drum(false);
   Frame f(drum.image);
@@ -349,9 +358,7 @@ TEST(Cylinders, DrumIsFoundByItsRims) {
   // Without ways 4 and 5 nothing else finds it (its sides are too short for lines).
   GestaltOptions off;
   off.cylinders.rims = false;
-  Frame without(drum.image, off);
-  without.tree.Run(Budget::Cycles(kManyCycles));
-  EXPECT_LT(BestCylinderIoU(without.tree, drum.truth, /*masked_too=*/true), 0.5);
+  EXPECT_LT(BestCylinderIoUWith(drum.image, off, drum.truth), 0.5);
 }
 
 // The drum with its far end behind a box (the far cap's centre at x = 150.8): no far rim,
@@ -369,9 +376,7 @@ TEST(Cylinders, HalfHiddenDrumIsFoundByItsNearRim) {
   ExpectNearCap(c, CylinderKind::kNearRim, drum.near, /*far_arc=*/false);
   GestaltOptions off;
   off.cylinders.near_rims = false;
-  Frame without(drum.image, off);
-  without.tree.Run(Budget::Cycles(kManyCycles));
-  EXPECT_LT(BestCylinderIoU(without.tree, drum.truth, /*masked_too=*/true), 0.5);
+  EXPECT_LT(BestCylinderIoUWith(drum.image, off, drum.truth), 0.5);
 }
 
 // The same outline and near cap over a checkered body: the rims and the inner rim are there,
