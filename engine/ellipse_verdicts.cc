@@ -1,5 +1,6 @@
 #include "engine/ellipse_verdicts.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -8,6 +9,7 @@
 
 #include "engine/ext_ellipses.h"
 #include "engine/geometry.h"
+#include "kernels/edges.h"
 
 namespace gestalt {
 namespace {
@@ -18,6 +20,22 @@ constexpr int kEllipseVertices = 64;  // inscribed polygon: area 1 - sin(2pi/64)
 constexpr std::size_t kMaxClip = kEllipseVertices + 4 * CylinderStore::kOutlinePoints;
 
 using Polygon = std::array<Vec2, kMaxClip>;
+
+// InteriorShading. The interior sampled out to this fraction of the ellipse's size: the 5 x 5
+// gradient operator reaches 2 px, so at a minor semi-axis of kShadingMinMinorPx the samples
+// stay a pixel clear of the rim's own response.
+constexpr double kShadingExtent = 0.75;
+constexpr double kShadingMinMinorPx = 4.0;
+// At most about this many interior samples (a stride over the pixels of large ellipses), and
+// the rim's contrast read at kRimSamples points, within kRimReachPx across the rim.
+constexpr double kShadingMaxSamples = 1200.0;
+constexpr int kRimSamples = 32;
+constexpr int kRimReachPx = 2;
+constexpr std::size_t kShadingMinSamples = 12;  // two per unknown of the quadratic, and more
+// A linear ramp of one grey level per pixel reads 128 through the 5 x 5 operator (16, the
+// smoothing's sum, times 8, the derivative taps' moment); a step of one grey level peaks at
+// kGradientScale (16 x 3).
+constexpr double kRampScale = 128.0;
 
 std::size_t EllipsePolygon(const Ellipse& e, int n, std::span<Vec2> out) {
   for (int i = 0; i < n; ++i) out[i] = EllipsePoint(e, 2 * std::numbers::pi * i / n);
@@ -53,8 +71,88 @@ double ConvexOverlap(std::span<const Vec2> a, std::span<const Vec2> b) {
 
 }  // namespace
 
+double InteriorShading(const EdgeMapView& g, const Ellipse& e) {
+  if (g.gx == nullptr || g.gy == nullptr || e.b < kShadingMinMinorPx) return -1;
+  // Brightness I = c1 x + c2 y + c3 x^2 + c4 x y + c5 y^2 in coordinates scaled by the major
+  // semi-axis about the centre; its gradient (per scaled unit, a x grey levels per pixel) is
+  // linear in c, two rows of normal equations per sample.
+  const Vec2 u = EllipseAxis(e), n{-u.y, u.x};
+  const double ra = e.a * kShadingExtent, rb = e.b * kShadingExtent;
+  const double stride = std::max(1.0, std::sqrt(std::numbers::pi * ra * rb / kShadingMaxSamples));
+  const double reach = ra;  // the interior lies within ra of the centre
+  const long x0 = std::max(0L, RoundToPixel(e.cx - reach)),
+             x1 = std::min<long>(g.width - 1, RoundToPixel(e.cx + reach));
+  const long y0 = std::max(0L, RoundToPixel(e.cy - reach)),
+             y1 = std::min<long>(g.height - 1, RoundToPixel(e.cy + reach));
+  Eigen::Matrix<double, 5, 5> normal = Eigen::Matrix<double, 5, 5>::Zero();
+  Eigen::Matrix<double, 5, 1> rhs = Eigen::Matrix<double, 5, 1>::Zero();
+  // Sums of the monomials over the samples, for the fit's spread: x, y, x^2, xy, y^2 and
+  // their products.
+  Eigen::Matrix<double, 5, 1> m1 = Eigen::Matrix<double, 5, 1>::Zero();
+  Eigen::Matrix<double, 5, 5> m2 = Eigen::Matrix<double, 5, 5>::Zero();
+  std::size_t samples = 0;
+  const double scale = e.a / kRampScale;  // gradient units -> grey levels per scaled unit
+  for (double fy = static_cast<double>(y0); fy <= static_cast<double>(y1); fy += stride) {
+    for (double fx = static_cast<double>(x0); fx <= static_cast<double>(x1); fx += stride) {
+      const long px = RoundToPixel(fx), py = RoundToPixel(fy);
+      const Vec2 d{static_cast<double>(px) - e.cx, static_cast<double>(py) - e.cy};
+      const double du = Dot(d, u) / ra, dv = Dot(d, n) / rb;
+      if (du * du + dv * dv > 1.0) continue;
+      const std::size_t i = static_cast<std::size_t>(py) * static_cast<std::size_t>(g.width) +
+                            static_cast<std::size_t>(px);
+      const double x = d.x / e.a, y = d.y / e.a;
+      const double gx = g.gx[i] * scale, gy = g.gy[i] * scale;
+      const Eigen::Matrix<double, 5, 1> rx(1, 0, 2 * x, y, 0), ry(0, 1, 0, x, 2 * y);
+      normal += rx * rx.transpose() + ry * ry.transpose();
+      rhs += rx * gx + ry * gy;
+      const Eigen::Matrix<double, 5, 1> mono(x, y, x * x, x * y, y * y);
+      m1 += mono;
+      m2 += mono * mono.transpose();
+      ++samples;
+    }
+  }
+  if (samples < kShadingMinSamples) return -1;
+  const Eigen::Matrix<double, 5, 1> c = normal.ldlt().solve(rhs);
+  const double count = static_cast<double>(samples);
+  const double mean = c.dot(m1) / count;
+  const double spread = std::sqrt(std::max(0.0, c.dot(m2 * c) / count - mean * mean));
+  // The rim's contrast: per rim point the strongest gradient across the rim within reach.
+  std::array<double, kRimSamples> rim{};
+  int rims = 0;
+  for (int k = 0; k < kRimSamples; ++k) {
+    const double t = 2 * std::numbers::pi * k / kRimSamples;
+    const Vec2 p = EllipsePoint(e, t);
+    // The outward normal: the gradient of the implicit form, (cos t / a, sin t / b) in the
+    // ellipse's frame.
+    Vec2 normal_dir = u * (std::cos(t) / e.a) + n * (std::sin(t) / e.b);
+    normal_dir = normal_dir * (1.0 / std::hypot(normal_dir.x, normal_dir.y));
+    double best = -1;
+    for (int r = -kRimReachPx; r <= kRimReachPx; ++r) {
+      const Vec2 q = p + normal_dir * static_cast<double>(r);
+      const long qx = RoundToPixel(q.x), qy = RoundToPixel(q.y);
+      if (qx < 0 || qy < 0 || qx >= g.width || qy >= g.height) continue;
+      const std::size_t i = static_cast<std::size_t>(qy) * static_cast<std::size_t>(g.width) +
+                            static_cast<std::size_t>(qx);
+      best = std::max(best, std::abs(g.gx[i] * normal_dir.x + g.gy[i] * normal_dir.y));
+    }
+    if (best >= 0) rim[rims++] = best;
+  }
+  if (rims == 0) return -1;
+  std::nth_element(rim.begin(), rim.begin() + rims / 2, rim.begin() + rims);
+  const double contrast = rim[rims / 2] / kGradientScale;
+  if (contrast < 1.0) return -1;  // under one grey level: no rim to compare with
+  return spread / contrast;
+}
+
 Status EllipseVerdictOptions::Validate() const {
   if (Status s = InRange("verdicts.silhouette_overlap", silhouette_overlap, 0, 1); !s.ok()) {
+    return s;
+  }
+  if (Status s = InRange("verdicts.min_axis_ratio", min_axis_ratio, 0, 1); !s.ok()) return s;
+  if (Status s = InRange("verdicts.flat_max_minor_px", flat_max_minor_px, 0, 1e9); !s.ok()) {
+    return s;
+  }
+  if (Status s = InRange("verdicts.max_interior_shading", max_interior_shading, 0, 1e12); !s.ok()) {
     return s;
   }
   return InRange("verdicts.min_arc_cap_support", min_arc_cap_support, 0, 2);
@@ -70,6 +168,10 @@ const char* EllipseVerdictName(EllipseVerdict v) {
       return "candidate";
     case EllipseVerdict::kConfirmedCap:
       return "confirmed_cap";
+    case EllipseVerdict::kFlat:
+      return "flat";
+    case EllipseVerdict::kShaded:
+      return "shaded";
   }
   return "?";
 }
@@ -82,13 +184,20 @@ double EllipseOverlap(const Ellipse& a, const Ellipse& b) {
 }
 
 void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
-                   const EllipseVerdictOptions& o, EllipseVerdicts& out,
-                   const EllipseStore* store) {
+                   const EllipseVerdictOptions& o, EllipseVerdicts& out, const EllipseStore* store,
+                   const EdgeMapView& gradient) {
   const uint32_t n = g.ellipse_count();
   out.verdict.assign(n, EllipseVerdict::kReported);
   out.by.assign(n, CylinderId());
+  out.shading.assign(n, -1.0f);
+  out.held.assign(n, 0);
   for (uint32_t e = 0; e < n; ++e) {
-    if (g.ellipse_cap_only(e)) out.verdict[e] = EllipseVerdict::kCandidate;
+    const Ellipse& el = g.ellipse(e);
+    if (g.ellipse_cap_only(e)) {
+      out.verdict[e] = EllipseVerdict::kCandidate;
+    } else if (el.b < o.min_axis_ratio * el.a && el.b < o.flat_max_minor_px) {
+      out.verdict[e] = EllipseVerdict::kFlat;
+    }
   }
   // The unmasked cylinders, strongest first: the first to claim an ellipse is recorded.
   out.order.clear();
@@ -104,12 +213,17 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
   for (const uint32_t k : out.order) {
     const CylinderId c(k);
     const uint32_t cap0 = cylinders.ellipse(c, 0);
+    for (int cap = 0; cap < 2; ++cap) {
+      if (const uint32_t e = cylinders.ellipse(c, cap); e < n) out.held[e] = 1;
+    }
     const auto confirmable = [&](uint32_t e) {
       if (g.ellipse_strip(e)) return o.strip_caps;
       return store != nullptr && store->support(g.ellipse_id(e)) >= o.min_arc_cap_support;
     };
-    if (cylinders.kind(c) == CylinderKind::kOneCap && cap0 < n && g.ellipse_cap_only(cap0) &&
-        out.verdict[cap0] == EllipseVerdict::kCandidate && confirmable(cap0)) {
+    if (cylinders.kind(c) == CylinderKind::kOneCap && cap0 < n &&
+        (out.verdict[cap0] == EllipseVerdict::kCandidate ||
+         out.verdict[cap0] == EllipseVerdict::kFlat) &&
+        confirmable(cap0)) {
       out.verdict[cap0] = EllipseVerdict::kConfirmedCap;
       out.by[cap0] = c;
     }
@@ -147,6 +261,15 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
       out.verdict[e] = EllipseVerdict::kSilhouette;
       out.by[e] = c;
     }
+  }
+  // Curved bodies' outlines: the reported ellipses no cylinder holds (a cap is flat by the
+  // cylinder's own evidence; a silhouette is settled above).
+  if (gradient.gx == nullptr) return;
+  for (uint32_t e = 0; e < n; ++e) {
+    if (out.verdict[e] != EllipseVerdict::kReported || out.held[e] != 0) continue;
+    const double s = InteriorShading(gradient, g.ellipse(e));
+    out.shading[e] = static_cast<float>(s);
+    if (s > o.max_interior_shading) out.verdict[e] = EllipseVerdict::kShaded;
   }
 }
 

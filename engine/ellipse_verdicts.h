@@ -12,6 +12,10 @@
 //    support (docs/RESULTS.md, "Flat caps from pairs of lines"). A one-cap cylinder on such a
 //    strip -- sides at both vertices, the far rim on the edge map, the body shaded across its
 //    axis and not along it -- tells the two apart: the strip is reported as a cap.
+//  - Below `min_axis_ratio` (and `flat_max_minor_px`) a reported ellipse is a cap candidate
+//    too, confirmed the same way.
+//  - An ellipse whose interior is shaded like a curved body's (a sphere's or a torus's
+//    outline) is not reported unless an unmasked cylinder holds it as a cap.
 // The arcs' laxer partial cap candidates are confirmed the same way only when edgels support
 // them as a whole ellipse's are (min_arc_cap_support, the stage's EllipseOptions::min_support)
 // and they lack only the arcs' coverage: most are fitted to 35 % of a rim, and a cylinder on
@@ -29,6 +33,7 @@
 #include <vector>
 
 #include "engine/cylinders.h"
+#include "engine/ellipses.h"
 #include "engine/line_grouping.h"
 #include "engine/status.h"
 
@@ -43,14 +48,32 @@ struct EllipseVerdictOptions {
   // ... and the arcs' cap candidates supported along this share of their perimeter (above 1:
   // none). EllipseOptions::min_support's default, the stage's bound for a whole ellipse.
   double min_arc_cap_support = 0.75;
+  // Reported ellipses flatter than this (minor over major axis) become cap candidates, which
+  // only a one-cap cylinder confirms, as for the strips. 0.2 is the flattest ellipse the stage
+  // is asked to find alone (issue 5); below it the two rims are nearly parallel lines a few
+  // pixels apart, which any thin elongated blob gives as well -- a shadow's edge, a box's
+  // thin top face (docs/RESULTS.md, "Ellipses confirmed by cylinders"). 0 turns it off.
+  double min_axis_ratio = 0.2;
+  // ... and whose minor semi-axis is under this (px): the rims within 8 px of each other. The
+  // true flat caps of the synthetic sets reach b/a 0.15-0.18 at minor semi-axes of 4.9-9 px,
+  // the false ones 2-3.4 px (docs/RESULTS.md, "Ellipses confirmed by cylinders").
+  double flat_max_minor_px = 4;
+  // Reported ellipses that no unmasked cylinder holds as a cap, with an interior shaded like
+  // a curved body's: the smooth part of the brightness inside (InteriorShading) over the
+  // rim's contrast above this (above 1e9: off). A flat face is lit evenly up to its texture,
+  // so the smooth part is small beside the rim's step; a sphere's or a torus's outline holds a
+  // shading ramp over its whole range. Measured in docs/RESULTS.md ("Shaded interiors").
+  double max_interior_shading = 0.5;
   Status Validate() const;
 };
 
 enum class EllipseVerdict : uint8_t {
   kReported = 0,      // reported by the ellipse stage, and not a silhouette
   kSilhouette = 1,    // reported by the stage, but a cylinder's outline: not reported
-  kCandidate = 2,     // a cap candidate that nothing confirmed: not reported
+  kCandidate = 2,     // a cap candidate (or a too flat ellipse) nothing confirmed: not reported
   kConfirmedCap = 3,  // a cap candidate that a one-cap cylinder confirms: reported
+  kFlat = 4,          // reported by the stage, too flat (min_axis_ratio), not confirmed
+  kShaded = 5,        // reported by the stage, a curved body's outline (max_interior_shading)
 };
 const char* EllipseVerdictName(EllipseVerdict v);  // "reported", "silhouette", ...
 inline bool IsReported(EllipseVerdict v) {
@@ -63,13 +86,27 @@ inline bool IsReported(EllipseVerdict v) {
 struct EllipseVerdicts {
   std::vector<EllipseVerdict> verdict;
   std::vector<CylinderId> by;
+  // InteriorShading of the ellipses that were measured (the reported ones no cylinder
+  // holds), else -1.
+  std::vector<float> shading;
+  std::vector<uint8_t> held;    // scratch: an unmasked cylinder holds it as a cap
   std::vector<uint32_t> order;  // scratch: the unmasked cylinders, strongest first
 };
 // `store` (optional): the frame's EllipseStore, for the cap candidates' support; without it
-// only strips are confirmed.
+// only strips are confirmed. `gradient` (optional): the frame's gradient, for the shading
+// test; without it no ellipse is found shaded.
 void JudgeEllipses(const LineGrouper& grouper, const CylinderStore& cylinders,
                    const EllipseVerdictOptions& options, EllipseVerdicts& out,
-                   const EllipseStore* store = nullptr);
+                   const EllipseStore* store = nullptr, const EdgeMapView& gradient = {});
+
+// How a curved body's outline differs from a flat circle's: the brightness inside the ellipse
+// (out to kShadingExtent of its size, clear of the rim) fitted by a quadratic through the
+// gradient there (least squares; texture and noise average out, a shading ramp or dome does
+// not), the fit's spread (standard deviation over the samples, grey levels) over the rim's
+// contrast (the median over the rim of the strongest gradient within 2 px across it, as the
+// step of grey levels that gives it). -1 when it cannot be measured: minor semi-axis under
+// kShadingMinMinorPx, under 12 samples, or no contrast.
+double InteriorShading(const EdgeMapView& gradient, const Ellipse& e);
 
 // The overlap (area of intersection over area of union) of two filled ellipses, each taken
 // as its inscribed polygon of 64 vertices (area within 0.2 %).

@@ -31,6 +31,7 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   cones_.Prepare(options.cones, edge_map_.data(), w, h, gradient);
   verdict_options_ = options.verdicts;
   ellipses_ = ellipses;
+  gradient_ = gradient;
   silhouettes_done_ = false;
 }
 

@@ -162,7 +162,7 @@ class GestaltTree {
   // The ellipses' verdicts after the cylinders so far (engine/ellipse_verdicts.h): which of
   // the registered ellipses the frame reports. Computed on each call; reuses `out`'s room.
   void JudgeEllipses(EllipseVerdicts& out) const {
-    gestalt::JudgeEllipses(grouper_, cylinders(), verdict_options_, out, ellipses_);
+    gestalt::JudgeEllipses(grouper_, cylinders(), verdict_options_, out, ellipses_, gradient_);
   }
 
  private:
@@ -184,6 +184,7 @@ class GestaltTree {
   std::vector<uint8_t> weak_cylinders_;  // per cylinder: stands on a cap candidate
   EllipseVerdictOptions verdict_options_;
   const EllipseStore* ellipses_ = nullptr;  // the frame's, as given to Prepare()
+  EdgeMapView gradient_;                    // the frame's, as given to Prepare()
   bool silhouettes_done_ = false;           // cylinders' way 3 ran for this frame
   std::vector<ConeId> new_cones_;
 };

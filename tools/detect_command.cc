@@ -245,6 +245,12 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.verdicts.silhouette_overlap = v; }},
     {"verdicts.strip_caps",
      [](StreamOptions& o, double v) { o.gestalts.verdicts.strip_caps = v != 0; }},
+    {"verdicts.min_axis_ratio",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.min_axis_ratio = v; }},
+    {"verdicts.flat_max_minor_px",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.flat_max_minor_px = v; }},
+    {"verdicts.max_interior_shading",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.max_interior_shading = v; }},
     {"verdicts.min_arc_cap_support",
      [](StreamOptions& o, double v) { o.gestalts.verdicts.min_arc_cap_support = v; }},
 };

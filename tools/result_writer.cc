@@ -522,10 +522,15 @@ void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts,
       ellipses.push_back(EllipseJson(*registered[e]));
       ids.push_back(e);
     }
-    if (v == EllipseVerdict::kSilhouette || v == EllipseVerdict::kConfirmedCap) {
-      changes.push_back({{"id", e},
-                         {"verdict", EllipseVerdictName(v)},
-                         {"cylinder", IdOrNullJson(verdicts->by[e])}});
+    // What the stage alone would say: its ellipses reported, the cap candidates not.
+    const EllipseVerdict stage_says =
+        e < stage.size() ? EllipseVerdict::kReported : EllipseVerdict::kCandidate;
+    if (v != stage_says) {
+      nlohmann::json change = {{"id", e},
+                               {"verdict", EllipseVerdictName(v)},
+                               {"cylinder", IdOrNullJson(verdicts->by[e])}};
+      if (v == EllipseVerdict::kShaded) change["interior_shading"] = Round2(verdicts->shading[e]);
+      changes.push_back(std::move(change));
     }
   }
   gestalts["arcs"] = std::move(arcs);

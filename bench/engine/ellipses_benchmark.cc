@@ -7,6 +7,9 @@
 //                                                  FindEllipses, in frames/s
 //   BM_LineBranch/<input>/<W>x<H>/threads:N        SplitChainChunk, CollectPieces,
 //                                                  FitLineChunk, FinishLines, in frames/s
+//   BM_EllipseVerdicts/<input>/<W>x<H>/shading:S   GestaltTree::JudgeEllipses after 35,000
+//                                                  cycles, in frames/s; S = 0: the shading
+//                                                  test off, 1: on (the default)
 //
 // BM_EllipseFinder's segments, arcs, edge map and edgel noise come from RunLowLevelSerial with
 // default options, computed before timing; one EllipseFinder and EllipseStore are reused, as
@@ -17,7 +20,9 @@
 // also the line branch, whose FinishLines measures the edgel noise FindEllipses reads.
 // Counters: "arcs", "ellipses", "lines" are the mean numbers per image. Every benchmark first
 // checks that it finds the ellipses (or lines) RunLowLevelSerial finds, and is skipped with an
-// error when it does not (it would no longer time the stage's work). Inputs rotate over
+// error when it does not (it would no longer time the stage's work). BM_EllipseVerdicts runs
+// the low-level stage and the Gestalt loop of every image untimed first; counter "measured":
+// the mean number of ellipses the shading test measured per frame. Inputs rotate over
 // bench::kRotation images per set (bench/support/bench_inputs.h).
 #include <benchmark/benchmark.h>
 
@@ -28,7 +33,9 @@
 
 #include "bench/support/bench_inputs.h"
 #include "engine/arcs.h"
+#include "engine/ellipse_verdicts.h"
 #include "engine/ellipses.h"
+#include "engine/gestalt_tree.h"
 #include "engine/low_level.h"
 #include "engine/segments.h"
 #include "pipeline/executor.h"
@@ -197,6 +204,31 @@ void BM_Branch(benchmark::State& state, const std::vector<cv::Mat>& images) {
   state.SetItemsProcessed(state.iterations());
 }
 
+void BM_EllipseVerdicts(benchmark::State& state, const std::vector<cv::Mat>& images) {
+  constexpr uint64_t kCycles = 35000;  // about 50 ms of the loop (docs/RESULTS.md)
+  GestaltOptions options;
+  if (state.range(0) == 0) options.verdicts.max_interior_shading = 1e12;
+  std::vector<LowLevelFrame> frames(images.size());
+  std::vector<GestaltTree> trees(images.size());
+  EllipseVerdicts verdicts;
+  double measured = 0;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    RunLowLevelSerial(bench::GreyView(images[i]), LowLevelOptions{}, frames[i]);
+    trees[i].Prepare(frames[i], options);
+    trees[i].Run(Budget::Cycles(kCycles));
+    trees[i].JudgeEllipses(verdicts);
+    for (const float s : verdicts.shading) measured += s >= 0 ? 1 : 0;
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    trees[i].JudgeEllipses(verdicts);
+    benchmark::DoNotOptimize(verdicts.verdict.data());
+    i = (i + 1) % trees.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["measured"] = measured / static_cast<double>(images.size());
+}
+
 }  // namespace
 
 namespace bench {
@@ -216,6 +248,11 @@ void RegisterAll() {
         ->Arg(1)
         ->Arg(2)
         ->UseRealTime();
+    benchmark::RegisterBenchmark(("BM_EllipseVerdicts" + suffix).c_str(), BM_EllipseVerdicts,
+                                 set.images)
+        ->ArgName("shading")
+        ->Arg(0)
+        ->Arg(1);
   });
 }
 }  // namespace bench

@@ -485,6 +485,88 @@ TEST(EllipseVerdicts, StripOnAShadedBodyIsACap) {
   EXPECT_EQ(v.verdict[0], EllipseVerdict::kCandidate);
 }
 
+// A ball lit from the upper left (Lambert) inside `disc`, on a floor of about its mean
+// brightness (on a much brighter or darker one, the rim's step outweighs any shading).
+cv::Mat DrawBall(const Ellipse& disc) {
+  cv::Mat img = FlatImage(kSize, 120);
+  const Vec2 light{-0.5, -0.3};
+  const double lz = std::sqrt(1 - light.x * light.x - light.y * light.y);
+  for (int y = 0; y < kSize.height; ++y) {
+    for (int x = 0; x < kSize.width; ++x) {
+      const double nx = (x - disc.cx) / disc.a, ny = (y - disc.cy) / disc.b;
+      const double r2 = nx * nx + ny * ny;
+      if (r2 > 1) continue;
+      const double lambert = std::max(0.0, nx * light.x + ny * light.y + std::sqrt(1 - r2) * lz);
+      img.at<uint8_t>(y, x) = static_cast<uint8_t>(30 + 170 * lambert);
+    }
+  }
+  return img;
+}
+
+// A ball's outline is an ellipse, but its interior is shaded like no flat circle's: it is not
+// reported (unless a cylinder holds it). A flat disc, plain or checkered, is.
+TEST(EllipseVerdicts, ShadedBallIsNoFlatCircle) {
+  const Ellipse disc{160, 130, 40, 36, 0};
+  EllipseVerdicts v;
+  const GivenEllipse ball(DrawBall(disc), disc, false);
+  ball.tree.JudgeEllipses(v);
+  ASSERT_EQ(v.verdict.size(), 1u);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kShaded);
+  EXPECT_GT(v.shading[0], 0.6f);
+  cv::Mat plain = FlatImage(kSize, 200);
+  FillPolygon(plain, EllipsePoints(disc), 90);
+  GivenEllipse(plain, disc, false).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kReported);
+  EXPECT_GE(v.shading[0], 0.0f);
+  EXPECT_LT(v.shading[0], 0.1f);
+  // Print on a flat face has gradients every way; the fit's smooth part stays small.
+  cv::Mat checkered = plain.clone();
+  cv::Mat inside = cv::Mat::zeros(kSize, CV_8U);
+  FillPolygon(inside, EllipsePoints(disc), 255);
+  for (int y = 0; y < kSize.height; ++y) {
+    for (int x = 0; x < kSize.width; ++x) {
+      if (inside.at<uint8_t>(y, x) != 0 && ((x / 6 + y / 6) % 2) != 0) {
+        checkered.at<uint8_t>(y, x) = 130;
+      }
+    }
+  }
+  GivenEllipse(checkered, disc, false).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kReported);
+  EXPECT_LT(v.shading[0], 0.3f);
+  GestaltOptions off;
+  off.verdicts.max_interior_shading = 1e12;
+  GivenEllipse(DrawBall(disc), disc, false, off).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kReported);
+  // Too thin to sample clear of the rim, or no gradient: not measured.
+  EXPECT_EQ(InteriorShading(ball.low_level.edge_map(), Ellipse{160, 130, 40, 3, 0}), -1.0);
+  EXPECT_EQ(InteriorShading(EdgeMapView{}, disc), -1.0);
+}
+
+// A stage ellipse flatter than 1 : 5 with rims under 8 px apart is reported only as a cap a
+// one-cap cylinder confirms; a larger flat one, or any with the rule off, stays reported.
+TEST(EllipseVerdicts, FlatEllipseNeedsACylinder) {
+  EllipseVerdicts v;
+  const Ellipse sliver{160, 130, 30, 3, 0.1};
+  cv::Mat img = FlatImage(kSize, 200);
+  FillPolygon(img, EllipsePoints(sliver), 90);
+  GivenEllipse(img, sliver, false).tree.JudgeEllipses(v);
+  ASSERT_EQ(v.verdict.size(), 1u);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kFlat);
+  GestaltOptions off;
+  off.verdicts.min_axis_ratio = 0;
+  GivenEllipse(img, sliver, false, off).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kReported);
+  const Ellipse wide{160, 130, 60, 8, 0.1};
+  cv::Mat wide_img = FlatImage(kSize, 200);
+  FillPolygon(wide_img, EllipsePoints(wide), 90);
+  GivenEllipse(wide_img, wide, false).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kReported);
+  // The thin top of a shaded body, as the stage's own ellipse: the cylinder confirms it.
+  std::vector<cv::Point2d> truth;
+  GivenEllipse(DrawThinTopped(true, truth), kThinTop, false).tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kConfirmedCap);
+}
+
 TEST(EllipseVerdicts, OverlapOfFilledEllipses) {
   const Ellipse e{100, 80, 30, 12, 0.4};
   EXPECT_NEAR(EllipseOverlap(e, e), 1.0, 1e-9);
