@@ -185,7 +185,7 @@ double EllipseOverlap(const Ellipse& a, const Ellipse& b) {
 
 void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
                    const EllipseVerdictOptions& o, EllipseVerdicts& out, const EllipseStore* store,
-                   const EdgeMapView& gradient) {
+                   const EdgeMapView& gradient, double min_body_shading) {
   const uint32_t n = g.ellipse_count();
   out.verdict.assign(n, EllipseVerdict::kReported);
   out.by.assign(n, CylinderId());
@@ -218,6 +218,10 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
     }
     const auto confirmable = [&](uint32_t e) {
       if (g.ellipse_strip(e)) return o.strip_caps;
+      if (out.verdict[e] == EllipseVerdict::kFlat) {
+        const float shading = cylinders.shading(c);
+        return shading < 0 || shading >= min_body_shading;
+      }
       return store != nullptr && store->support(g.ellipse_id(e)) >= o.min_arc_cap_support;
     };
     if (cylinders.kind(c) == CylinderKind::kOneCap && cap0 < n &&

@@ -94,10 +94,14 @@ struct EllipseVerdicts {
 };
 // `store` (optional): the frame's EllipseStore, for the cap candidates' support; without it
 // only strips are confirmed. `gradient` (optional): the frame's gradient, for the shading
-// test; without it no ellipse is found shaded.
+// test; without it no ellipse is found shaded. `min_body_shading`: a flat ellipse is
+// confirmed only by a cylinder whose body is shaded across its axis by this much
+// (CylinderOptions::min_body_shading, which the cylinders ask of a strip's body: a flat
+// ellipse is the same picture as a strip); a cylinder whose shading was not measured passes.
 void JudgeEllipses(const LineGrouper& grouper, const CylinderStore& cylinders,
                    const EllipseVerdictOptions& options, EllipseVerdicts& out,
-                   const EllipseStore* store = nullptr, const EdgeMapView& gradient = {});
+                   const EllipseStore* store = nullptr, const EdgeMapView& gradient = {},
+                   double min_body_shading = 0);
 
 // How a curved body's outline differs from a flat circle's: the brightness inside the ellipse
 // (out to kShadingExtent of its size, clear of the rim) fitted by a quadratic through the

@@ -32,6 +32,7 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   verdict_options_ = options.verdicts;
   ellipses_ = ellipses;
   gradient_ = gradient;
+  min_body_shading_ = options.cylinders.min_body_shading;
   silhouettes_done_ = false;
 }
 

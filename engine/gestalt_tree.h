@@ -162,7 +162,8 @@ class GestaltTree {
   // The ellipses' verdicts after the cylinders so far (engine/ellipse_verdicts.h): which of
   // the registered ellipses the frame reports. Computed on each call; reuses `out`'s room.
   void JudgeEllipses(EllipseVerdicts& out) const {
-    gestalt::JudgeEllipses(grouper_, cylinders(), verdict_options_, out, ellipses_, gradient_);
+    gestalt::JudgeEllipses(grouper_, cylinders(), verdict_options_, out, ellipses_, gradient_,
+                           min_body_shading_);
   }
 
  private:
@@ -185,6 +186,7 @@ class GestaltTree {
   EllipseVerdictOptions verdict_options_;
   const EllipseStore* ellipses_ = nullptr;  // the frame's, as given to Prepare()
   EdgeMapView gradient_;                    // the frame's, as given to Prepare()
+  double min_body_shading_ = 0;             // CylinderOptions::min_body_shading
   bool silhouettes_done_ = false;           // cylinders' way 3 ran for this frame
   std::vector<ConeId> new_cones_;
 };

@@ -561,10 +561,20 @@ TEST(EllipseVerdicts, FlatEllipseNeedsACylinder) {
   FillPolygon(wide_img, EllipsePoints(wide), 90);
   GivenEllipse(wide_img, wide, false).tree.JudgeEllipses(v);
   EXPECT_EQ(v.verdict[0], EllipseVerdict::kReported);
-  // The thin top of a shaded body, as the stage's own ellipse: the cylinder confirms it.
+  // The thin top of a shaded body, as the stage's own ellipse: the cylinder confirms it, but
+  // only if its body is shaded as a strip's must be (CylinderOptions::min_body_shading; the
+  // cylinder itself stands either way on a stage ellipse).
+  // (Fitted to arcs: without them a given ellipse is a strip, confirmed as strips are.)
   std::vector<cv::Point2d> truth;
-  GivenEllipse(DrawThinTopped(true, truth), kThinTop, false).tree.JudgeEllipses(v);
+  const ArcId arc[] = {ArcId(0)};
+  GivenEllipse(DrawThinTopped(true, truth), kThinTop, false, {}, arc).tree.JudgeEllipses(v);
   EXPECT_EQ(v.verdict[0], EllipseVerdict::kConfirmedCap);
+  GestaltOptions unshaded;
+  unshaded.cylinders.min_body_shading = 1e6;
+  const GivenEllipse strict(DrawThinTopped(true, truth), kThinTop, false, unshaded, arc);
+  EXPECT_GE(UnmaskedOfKind(strict.tree.cylinders(), CylinderKind::kOneCap), 1u);
+  strict.tree.JudgeEllipses(v);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kFlat);
 }
 
 TEST(EllipseVerdicts, OverlapOfFilledEllipses) {
