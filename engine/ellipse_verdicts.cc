@@ -31,7 +31,7 @@ constexpr double kShadingMinMinorPx = 4.0;
 constexpr double kShadingMaxSamples = 1200.0;
 constexpr int kRimSamples = 32;
 constexpr int kRimReachPx = 2;
-constexpr std::size_t kShadingMinSamples = 12;  // two per unknown of the quadratic, and more
+constexpr std::size_t kShadingMinSamples = 12;  // over twice the quadratic's five unknowns
 // A linear ramp of one grey level per pixel reads 128 through the 5 x 5 operator (16, the
 // smoothing's sum, times 8, the derivative taps' moment); a step of one grey level peaks at
 // kGradientScale (16 x 3).

@@ -60,7 +60,7 @@ struct EllipseVerdictOptions {
   double flat_max_minor_px = 4;
   // Reported ellipses that no unmasked cylinder holds as a cap, with an interior shaded like
   // a curved body's: the smooth part of the brightness inside (InteriorShading) over the
-  // rim's contrast above this (above 1e9: off). A flat face is lit evenly up to its texture,
+  // rim's contrast above this (1e12: off). A flat face is lit evenly up to its texture,
   // so the smooth part is small beside the rim's step; a sphere's or a torus's outline holds a
   // shading ramp over its whole range. Measured in docs/RESULTS.md ("Shaded interiors").
   double max_interior_shading = 0.5;

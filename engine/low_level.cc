@@ -158,6 +158,10 @@ void LowLevelFrame::CollectPieces(const LowLevelOptions& options) {
       first = i;
     }
   }
+  // Sized here, before the chunks of FitLineChunk run in parallel and write into it. Sized by
+  // the first chunk, on a frame with more lines than the last one the resize zeroed the grown
+  // part after other chunks had written there.
+  line_rms_.resize(lines_.Size());
 }
 
 int LowLevelFrame::LineChunkCount() const {
@@ -165,7 +169,6 @@ int LowLevelFrame::LineChunkCount() const {
 }
 
 void LowLevelFrame::FitLineChunk(int chunk) {
-  if (chunk == 0) line_rms_.resize(lines_.Size());
   const uint32_t begin = static_cast<uint32_t>(chunk) * kLinesPerChunk;
   const uint32_t end = std::min(lines_.Size(), begin + kLinesPerChunk);
   const auto xs = segments_.x();
