@@ -52,6 +52,7 @@ void ExpectSameSummary(const LowLevelSummary& a, const LowLevelSummary& b) {
   EXPECT_EQ(a.lines, b.lines);
   EXPECT_EQ(a.p_e, b.p_e);
   EXPECT_EQ(a.p_ee, b.p_ee);
+  EXPECT_EQ(a.edgel_noise_px, b.edgel_noise_px);
 }
 
 class RunLowLevelThreads : public ::testing::TestWithParam<int> {};
@@ -205,6 +206,32 @@ TEST_P(RunLowLevelThreads, ArcsAndEllipsesEqualTheSerialReference) {
 
 INSTANTIATE_TEST_SUITE_P(RunLowLevel, RunLowLevelThreads, ::testing::Values(2, 3, 4),
                          ::testing::PrintToStringParamName());
+
+// The parallel phases' chunks may run in any order: run the line chunks backwards, on a frame
+// that held a smaller image before (as a stream reuses it), and the lines and the edgel noise
+// are those of the serial run. (FitLineChunk's chunk 0 once sized the noise column, zeroing
+// what later chunks had written.)
+TEST(LowLevelFrame, LineChunksInAnyOrder) {
+  const std::vector<cv::Mat> images = Images();
+  const cv::Mat& image = images[kLargeImage];
+  const LowLevelOptions options;
+  LowLevelFrame reference, frame;
+  RunLowLevelSerial(ViewOfMat(image), options, reference);
+  RunLowLevelSerial(ViewOfMat(images[0]), options, frame);
+  ASSERT_LT(frame.lines().Size(), reference.lines().Size());
+  const ImageView<const uint8_t> gray = ViewOfMat(image);
+  frame.Prepare(gray.width, gray.height);
+  for (int b = 0; b < frame.BandCount(); ++b) frame.GradientBand(gray, b);
+  for (int b = 0; b < frame.BandCount(); ++b) frame.SuppressBand(options, b);
+  frame.LinkEdges(options);
+  for (int c = frame.ChainChunkCount() - 1; c >= 0; --c) frame.SplitChainChunk(options, c);
+  frame.CollectPieces(options);
+  ASSERT_GT(frame.LineChunkCount(), 1);
+  for (int c = frame.LineChunkCount() - 1; c >= 0; --c) frame.FitLineChunk(c);
+  frame.FinishLines(options);
+  ExpectSameSummary(frame.summary(), reference.summary());
+  EXPECT_EQ(RecordsOf(frame.lines()), RecordsOf(reference.lines()));
+}
 
 TEST(Executor, ThreadCount) {
   EXPECT_EQ(Executor(1).threads(), 1);
