@@ -207,30 +207,38 @@ TEST_P(RunLowLevelThreads, ArcsAndEllipsesEqualTheSerialReference) {
 INSTANTIATE_TEST_SUITE_P(RunLowLevel, RunLowLevelThreads, ::testing::Values(2, 3, 4),
                          ::testing::PrintToStringParamName());
 
-// The parallel phases' chunks may run in any order: run the line chunks backwards, on a frame
-// that held a smaller image before (as a stream reuses it), and the lines and the edgel noise
-// are those of the serial run. (FitLineChunk's chunk 0 once sized the noise column, zeroing
-// what later chunks had written.)
-TEST(LowLevelFrame, LineChunksInAnyOrder) {
-  const std::vector<cv::Mat> images = Images();
-  const cv::Mat& image = images[kLargeImage];
+// The parallel phases' chunks may run in any order: run every phase's chunks backwards, on a
+// frame that held a smaller image before (as a stream reuses it), and the lines, the edgel
+// noise, the arcs and the ellipses are those of the serial run. (FitLineChunk's chunk 0 once
+// sized the noise column, zeroing what later chunks had written.)
+TEST(LowLevelFrame, ChunksInAnyOrder) {
+  const cv::Mat image = CurveImages()[1];  // block noise: several chunks of every kind
+  const cv::Mat before = testing::RandomPolygonScene({640, 480}, 10, /*seed=*/5, 0);
   const LowLevelOptions options;
   LowLevelFrame reference, frame;
   RunLowLevelSerial(ViewOfMat(image), options, reference);
-  RunLowLevelSerial(ViewOfMat(images[0]), options, frame);
+  RunLowLevelSerial(ViewOfMat(before), options, frame);
   ASSERT_LT(frame.lines().Size(), reference.lines().Size());
   const ImageView<const uint8_t> gray = ViewOfMat(image);
   frame.Prepare(gray.width, gray.height);
-  for (int b = 0; b < frame.BandCount(); ++b) frame.GradientBand(gray, b);
-  for (int b = 0; b < frame.BandCount(); ++b) frame.SuppressBand(options, b);
+  for (int b = frame.BandCount() - 1; b >= 0; --b) frame.GradientBand(gray, b);
+  for (int b = frame.BandCount() - 1; b >= 0; --b) frame.SuppressBand(options, b);
   frame.LinkEdges(options);
-  for (int c = frame.ChainChunkCount() - 1; c >= 0; --c) frame.SplitChainChunk(options, c);
+  for (int c = frame.ChainChunkCount() - 1; c >= 0; --c) {
+    frame.CutArcChunk(options, c);
+    frame.SplitChainChunk(options, c);
+  }
+  frame.CollectArcs(options);
+  ASSERT_GT(frame.ArcChunkCount(), 1);
+  for (int c = frame.ArcChunkCount() - 1; c >= 0; --c) frame.FitArcChunk(c);
   frame.CollectPieces(options);
   ASSERT_GT(frame.LineChunkCount(), 1);
   for (int c = frame.LineChunkCount() - 1; c >= 0; --c) frame.FitLineChunk(c);
   frame.FinishLines(options);
+  frame.FindEllipses(options);
   ExpectSameSummary(frame.summary(), reference.summary());
   EXPECT_EQ(RecordsOf(frame.lines()), RecordsOf(reference.lines()));
+  ExpectSameCurves(frame, reference);
 }
 
 TEST(Executor, ThreadCount) {
