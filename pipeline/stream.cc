@@ -60,12 +60,16 @@ void StreamProcessor::WarmUp() {
       gray(cv::Rect(x, y, kCell / 2, kCell / 2)).setTo(cv::Scalar::all(180));
     }
   }
-  for (Frame& f : pool_) {
-    RunLowLevel(ViewOf(gray), options_.low_level, impl_->executor, f.low_level);
-    const LowLevelFrame& ll = f.low_level;
-    f.gestalts.Prepare(ll, options_.gestalts);
-    f.gestalts.Run(Budget::Cycles(kWarmUpCycles));
-  }
+  // Inside the executor's arena, as RunLowLevel asks: on the stream's threads, not on every
+  // hardware thread.
+  impl_->executor.Run([&] {
+    for (Frame& f : pool_) {
+      RunLowLevel(ViewOf(gray), options_.low_level, impl_->executor, f.low_level);
+      const LowLevelFrame& ll = f.low_level;
+      f.gestalts.Prepare(ll, options_.gestalts);
+      f.gestalts.Run(Budget::Cycles(kWarmUpCycles));
+    }
+  });
 }
 
 StreamProcessor::~StreamProcessor() = default;
