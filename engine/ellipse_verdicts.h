@@ -13,7 +13,7 @@
 //    strip -- sides at both vertices, the far rim on the edge map, the body shaded across its
 //    axis and not along it -- tells the two apart: the strip is reported as a cap.
 //  - Below `min_axis_ratio` (and `flat_max_minor_px`) a reported ellipse is a cap candidate
-//    too, confirmed the same way.
+//    too, confirmed the same way (by a one-cap cylinder whose body is shaded as a strip's).
 //  - An ellipse whose interior is shaded like a curved body's (a sphere's or a torus's
 //    outline) is not reported unless an unmasked cylinder holds it as a cap.
 // The arcs' laxer partial cap candidates are confirmed the same way only when edgels support
@@ -52,17 +52,18 @@ struct EllipseVerdictOptions {
   // only a one-cap cylinder confirms, as for the strips. 0.2 is the flattest ellipse the stage
   // is asked to find alone (issue 5); below it the two rims are nearly parallel lines a few
   // pixels apart, which any thin elongated blob gives as well -- a shadow's edge, a box's
-  // thin top face (docs/RESULTS.md, "Ellipses confirmed by cylinders"). 0 turns it off.
+  // thin top face (docs/RESULTS.md, "Flat and shaded ellipses"). 0 turns it off.
   double min_axis_ratio = 0.2;
   // ... and whose minor semi-axis is under this (px): the rims within 8 px of each other. The
   // true flat caps of the synthetic sets reach b/a 0.15-0.18 at minor semi-axes of 4.9-9 px,
-  // the false ones 2-3.4 px (docs/RESULTS.md, "Ellipses confirmed by cylinders").
+  // the false ones 2-3.4 px (docs/RESULTS.md, "Flat and shaded ellipses").
   double flat_max_minor_px = 4;
   // Reported ellipses that no unmasked cylinder holds as a cap, with an interior shaded like
   // a curved body's: the smooth part of the brightness inside (InteriorShading) over the
   // rim's contrast above this (1e12: off). A flat face is lit evenly up to its texture,
   // so the smooth part is small beside the rim's step; a sphere's or a torus's outline holds a
-  // shading ramp over its whole range. Measured in docs/RESULTS.md ("Shaded interiors").
+  // shading ramp over its whole range. Measured in docs/RESULTS.md ("Flat and shaded
+  // ellipses").
   double max_interior_shading = 0.5;
   Status Validate() const;
 };
@@ -70,7 +71,7 @@ struct EllipseVerdictOptions {
 enum class EllipseVerdict : uint8_t {
   kReported = 0,      // reported by the ellipse stage, and not a silhouette
   kSilhouette = 1,    // reported by the stage, but a cylinder's outline: not reported
-  kCandidate = 2,     // a cap candidate (or a too flat ellipse) nothing confirmed: not reported
+  kCandidate = 2,     // a cap candidate that nothing confirmed: not reported
   kConfirmedCap = 3,  // a cap candidate that a one-cap cylinder confirms: reported
   kFlat = 4,          // reported by the stage, too flat (min_axis_ratio), not confirmed
   kShaded = 5,        // reported by the stage, a curved body's outline (max_interior_shading)
