@@ -152,7 +152,8 @@ Status EllipseVerdictOptions::Validate() const {
   if (Status s = InRange("verdicts.flat_max_minor_px", flat_max_minor_px, 0, 1e9); !s.ok()) {
     return s;
   }
-  if (Status s = InRange("verdicts.max_interior_shading", max_interior_shading, 0, 1e12); !s.ok()) {
+  if (Status s = InRange("verdicts.max_interior_shading", max_interior_shading, 0, kShadingOff);
+      !s.ok()) {
     return s;
   }
   return InRange("verdicts.min_arc_cap_support", min_arc_cap_support, 0, 2);
@@ -268,7 +269,7 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
   }
   // Curved bodies' outlines: the reported ellipses no cylinder holds (a cap is flat by the
   // cylinder's own evidence; a silhouette is settled above).
-  if (gradient.gx == nullptr) return;
+  if (gradient.gx == nullptr || o.max_interior_shading >= kShadingOff) return;
   for (uint32_t e = 0; e < n; ++e) {
     if (out.verdict[e] != EllipseVerdict::kReported || out.held[e] != 0) continue;
     const double s = InteriorShading(gradient, g.ellipse(e));

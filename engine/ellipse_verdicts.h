@@ -39,6 +39,9 @@
 
 namespace gestalt {
 
+// EllipseVerdictOptions::max_interior_shading at this value turns the shading test off.
+inline constexpr double kShadingOff = 1e12;
+
 struct EllipseVerdictOptions {
   bool silhouettes = true;  // reported ellipses that are a cylinder's silhouette are dropped
   // The literature's match criterion for ellipses (overlap of the filled shapes, as
@@ -60,9 +63,9 @@ struct EllipseVerdictOptions {
   double flat_max_minor_px = 4;
   // Reported ellipses that no unmasked cylinder holds as a cap, with an interior shaded like
   // a curved body's: the smooth part of the brightness inside (InteriorShading) over the
-  // rim's contrast above this (1e12: off). A flat face is lit evenly up to its texture,
-  // so the smooth part is small beside the rim's step; a sphere's or a torus's outline holds a
-  // shading ramp over its whole range. Measured in docs/RESULTS.md ("Flat and shaded
+  // rim's contrast above this (kShadingOff: off, nothing measured). A flat face is lit evenly up to
+  // its texture, so the smooth part is small beside the rim's step; a sphere's or a torus's outline
+  // holds a shading ramp over its whole range. Measured in docs/RESULTS.md ("Flat and shaded
   // ellipses").
   double max_interior_shading = 0.5;
   Status Validate() const;

@@ -207,7 +207,7 @@ void BM_Branch(benchmark::State& state, const std::vector<cv::Mat>& images) {
 void BM_EllipseVerdicts(benchmark::State& state, const std::vector<cv::Mat>& images) {
   constexpr uint64_t kCycles = 35000;  // about 50 ms of the loop (docs/RESULTS.md)
   GestaltOptions options;
-  if (state.range(0) == 0) options.verdicts.max_interior_shading = 1e12;
+  if (state.range(0) == 0) options.verdicts.max_interior_shading = kShadingOff;
   std::vector<LowLevelFrame> frames(images.size());
   std::vector<GestaltTree> trees(images.size());
   EllipseVerdicts verdicts;

@@ -534,7 +534,7 @@ TEST(EllipseVerdicts, ShadedBallIsNoFlatCircle) {
   EXPECT_EQ(v.verdict[0], EllipseVerdict::kReported);
   EXPECT_LT(v.shading[0], 0.3f);
   GestaltOptions off;
-  off.verdicts.max_interior_shading = 1e12;
+  off.verdicts.max_interior_shading = kShadingOff;
   GivenEllipse(DrawBall(disc), disc, false, off).tree.JudgeEllipses(v);
   EXPECT_EQ(v.verdict[0], EllipseVerdict::kReported);
   // Too thin to sample clear of the rim, or no gradient: not measured.
