@@ -156,6 +156,9 @@ Status EllipseVerdictOptions::Validate() const {
       !s.ok()) {
     return s;
   }
+  if (Status s = InRange("verdicts.duplicate_overlap", duplicate_overlap, 0.01, 2); !s.ok()) {
+    return s;
+  }
   return InRange("verdicts.min_arc_cap_support", min_arc_cap_support, 0, 2);
 }
 
@@ -173,6 +176,8 @@ const char* EllipseVerdictName(EllipseVerdict v) {
       return "flat";
     case EllipseVerdict::kShaded:
       return "shaded";
+    case EllipseVerdict::kDuplicate:
+      return "duplicate";
   }
   return "?";
 }
@@ -192,6 +197,7 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
   out.by.assign(n, CylinderId());
   out.shading.assign(n, -1.0f);
   out.held.assign(n, 0);
+  out.duplicate_of.assign(n, EllipseVerdicts::kNone);
   for (uint32_t e = 0; e < n; ++e) {
     const Ellipse& el = g.ellipse(e);
     if (g.ellipse_cap_only(e)) {
@@ -269,12 +275,34 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
   }
   // Curved bodies' outlines: the reported ellipses no cylinder holds (a cap is flat by the
   // cylinder's own evidence; a silhouette is settled above).
-  if (gradient.gx == nullptr || o.max_interior_shading >= kShadingOff) return;
+  if (gradient.gx != nullptr && o.max_interior_shading < kShadingOff) {
+    for (uint32_t e = 0; e < n; ++e) {
+      if (out.verdict[e] != EllipseVerdict::kReported || out.held[e] != 0) continue;
+      const double s = InteriorShading(gradient, g.ellipse(e));
+      out.shading[e] = static_cast<float>(s);
+      if (s > o.max_interior_shading) out.verdict[e] = EllipseVerdict::kShaded;
+    }
+  }
+  // Duplicates among what is left reported, the stronger (earlier) kept. An overlap of t needs
+  // areas within a factor t of each other.
+  if (o.duplicate_overlap > 1) return;
   for (uint32_t e = 0; e < n; ++e) {
-    if (out.verdict[e] != EllipseVerdict::kReported || out.held[e] != 0) continue;
-    const double s = InteriorShading(gradient, g.ellipse(e));
-    out.shading[e] = static_cast<float>(s);
-    if (s > o.max_interior_shading) out.verdict[e] = EllipseVerdict::kShaded;
+    if (!IsReported(out.verdict[e])) continue;
+    const Ellipse& el = g.ellipse(e);
+    const double area = el.a * el.b;
+    for (uint32_t k = 0; k < e; ++k) {
+      if (!IsReported(out.verdict[k])) continue;
+      const Ellipse& ek = g.ellipse(k);
+      const double area_k = ek.a * ek.b;
+      if (area < o.duplicate_overlap * area_k || area_k < o.duplicate_overlap * area) continue;
+      const double reach = el.a + ek.a;  // farther apart, they do not touch
+      if (std::abs(el.cx - ek.cx) > reach || std::abs(el.cy - ek.cy) > reach) continue;
+      if (EllipseOverlap(el, ek) >= o.duplicate_overlap) {
+        out.verdict[e] = EllipseVerdict::kDuplicate;
+        out.duplicate_of[e] = k;
+        break;
+      }
+    }
   }
 }
 

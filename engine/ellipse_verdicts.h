@@ -16,6 +16,8 @@
 //    too, confirmed the same way (by a one-cap cylinder whose body is shaded as a strip's).
 //  - An ellipse whose interior is shaded like a curved body's (a sphere's or a torus's
 //    outline) is not reported unless an unmasked cylinder holds it as a cap.
+//  - Of two reported ellipses that overlap by `duplicate_overlap` or more (the two edges of a
+//    thick rim, which the stage keeps apart), only the stronger is reported.
 // The arcs' laxer partial cap candidates are confirmed the same way only when edgels support
 // them as a whole ellipse's are (min_arc_cap_support, the stage's EllipseOptions::min_support)
 // and they lack only the arcs' coverage: most are fitted to 35 % of a rim, and a cylinder on
@@ -68,6 +70,13 @@ struct EllipseVerdictOptions {
   // holds a shading ramp over its whole range. Measured in docs/RESULTS.md ("Flat and shaded
   // ellipses").
   double max_interior_shading = 0.5;
+  // A reported ellipse that overlaps a stronger reported one (earlier in the grouper's order:
+  // the stage's rank, then the confirmed caps) by this (IoU) or more is the same ellipse found
+  // twice -- the two edges of a thick rim, a cap fitted from two groups -- and is not reported.
+  // 0.6 is the least overlap of two ellipses that could both match one true ellipse under the
+  // literature's 0.8 criterion: 1 - IoU is a distance (the Jaccard distance), so two ellipses
+  // each within 0.2 of a third are within 0.4 of each other. Above 1: off.
+  double duplicate_overlap = 0.6;
   Status Validate() const;
 };
 
@@ -78,6 +87,7 @@ enum class EllipseVerdict : uint8_t {
   kConfirmedCap = 3,  // a cap candidate that a one-cap cylinder confirms: reported
   kFlat = 4,          // reported by the stage, too flat (min_axis_ratio), not confirmed
   kShaded = 5,        // reported by the stage, a curved body's outline (max_interior_shading)
+  kDuplicate = 6,     // would be reported, but a stronger reported ellipse is the same one
 };
 const char* EllipseVerdictName(EllipseVerdict v);  // "reported", "silhouette", ...
 inline bool IsReported(EllipseVerdict v) {
@@ -88,8 +98,11 @@ inline bool IsReported(EllipseVerdict v) {
 // for kSilhouette and kConfirmedCap the cylinder behind it (the strongest, if several), else
 // an invalid id. Reuses the vectors' room.
 struct EllipseVerdicts {
+  static constexpr uint32_t kNone = UINT32_MAX;
   std::vector<EllipseVerdict> verdict;
   std::vector<CylinderId> by;
+  // For kDuplicate the reported ellipse (grouper index) it duplicates, else kNone.
+  std::vector<uint32_t> duplicate_of;
   // InteriorShading of the ellipses that were measured (the reported ones no cylinder
   // holds), else -1.
   std::vector<float> shading;

@@ -253,6 +253,8 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.verdicts.max_interior_shading = v; }},
     {"verdicts.min_arc_cap_support",
      [](StreamOptions& o, double v) { o.gestalts.verdicts.min_arc_cap_support = v; }},
+    {"verdicts.duplicate_overlap",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.duplicate_overlap = v; }},
 };
 }  // namespace
 

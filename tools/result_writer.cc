@@ -530,6 +530,7 @@ void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts,
                                {"verdict", EllipseVerdictName(v)},
                                {"cylinder", IdOrNullJson(verdicts->by[e])}};
       if (v == EllipseVerdict::kShaded) change["interior_shading"] = Round2(verdicts->shading[e]);
+      if (v == EllipseVerdict::kDuplicate) change["duplicate_of"] = verdicts->duplicate_of[e];
       changes.push_back(std::move(change));
     }
   }

@@ -577,6 +577,51 @@ TEST(EllipseVerdicts, FlatEllipseNeedsACylinder) {
   EXPECT_EQ(v.verdict[0], EllipseVerdict::kFlat);
 }
 
+// The two edges of a thick rim, fitted as two ellipses that overlap by 0.76, are one
+// ellipse found twice: the stronger is reported, the other is a duplicate of it. A concentric
+// ellipse half the size (overlap 0.25) is another ellipse.
+TEST(EllipseVerdicts, DuplicateIsReportedOnce) {
+  const Ellipse outer{160, 130, 40, 30, 0.2}, inner{160, 130, 35, 26, 0.2};
+  const Ellipse hole{160, 130, 20, 15, 0.2};
+  ASSERT_NEAR(EllipseOverlap(outer, inner), 35.0 * 26 / (40 * 30), 2e-3);
+  cv::Mat img = FlatImage(kSize, 200);
+  FillPolygon(img, EllipsePoints(outer), 90);
+  FillPolygon(img, EllipsePoints(inner), 150);
+  FillPolygon(img, EllipsePoints(hole), 60);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 0.7);
+  AddGaussianNoise(img, 2.0, 3);
+  LowLevelFrame low_level;
+  RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, low_level);
+  EllipseStore store;
+  float score = 300;
+  for (const Ellipse& e : {outer, inner, hole}) store.Append(e, 1.0f, 1.0f, score--, 0.3f, {});
+  const auto judge = [&](GestaltOptions options) {
+    options.verdicts.max_interior_shading = kShadingOff;  // the nested steps read as shading
+    GestaltTree tree;
+    tree.Prepare(low_level.lines(), low_level.segments(), low_level.summary(), options, &store,
+                 low_level.edge_map());
+    tree.Run(Budget::Cycles(kManyCycles));
+    EllipseVerdicts v;
+    tree.JudgeEllipses(v);
+    return v;
+  };
+  EllipseVerdicts v = judge({});
+  ASSERT_EQ(v.verdict.size(), 3u);
+  EXPECT_EQ(v.verdict[0], EllipseVerdict::kReported);
+  EXPECT_EQ(v.verdict[1], EllipseVerdict::kDuplicate);
+  EXPECT_EQ(v.duplicate_of[1], 0u);
+  EXPECT_EQ(v.verdict[2], EllipseVerdict::kReported);
+  EXPECT_EQ(v.duplicate_of[2], EllipseVerdicts::kNone);
+  GestaltOptions strict;  // the scorer's own 0.8: the two edges are two ellipses
+  strict.verdicts.duplicate_overlap = 0.8;
+  v = judge(strict);
+  EXPECT_EQ(v.verdict[1], EllipseVerdict::kReported);
+  GestaltOptions off;
+  off.verdicts.duplicate_overlap = 2;
+  v = judge(off);
+  for (const EllipseVerdict e : v.verdict) EXPECT_EQ(e, EllipseVerdict::kReported);
+}
+
 TEST(EllipseVerdicts, OverlapOfFilledEllipses) {
   const Ellipse e{100, 80, 30, 12, 0.4};
   EXPECT_NEAR(EllipseOverlap(e, e), 1.0, 1e-9);
