@@ -229,8 +229,13 @@ std::size_t StreamProcessor::Run(FrameSource& source, const SinkFn& sink) {
       return t;
     });
     flow::sequencer_node<Ticket> order(g, [](const Ticket& t) { return t.index; });
+    // The frames delivered are the source's first ones, without a gap: a random-access
+    // source's reads run concurrently, so one that ends (a stop request landing between two
+    // reads) can come after a later index was read; frames past the first end are dropped.
+    bool delivered_all = false;
     flow::function_node<Ticket, flow::continue_msg> output(g, flow::serial, [&](Ticket t) {
-      if (!t.end) deliver(slot(t.index), starts[t.index % slots]);
+      delivered_all = delivered_all || t.end;
+      if (!delivered_all) deliver(slot(t.index), starts[t.index % slots]);
       return flow::continue_msg();
     });
     flow::make_edge(input, limiter);

@@ -5,9 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tests/support/line_records.h"
@@ -152,6 +155,44 @@ TEST(StreamProcessor, EmptyStreamCallsNoSink) {
     processor.Run(0, MakeFrame, [&](const Frame&) { ++calls; });
     EXPECT_EQ(calls, 0);
   }
+}
+
+// A random-access source read concurrently whose frame 4 ends the stream only after frame 5
+// was read (a stop request landing between two reads): the sink sees frames 0-3 and nothing
+// after the gap.
+class StopBetweenReads final : public FrameSource {
+ public:
+  bool sequential() const override { return false; }
+  Status Read(std::size_t index, cv::Mat& image, double&, bool& end) override {
+    if (index == 4) {
+      // Wait (boundedly) for frame 5's read, so the end arrives after it.
+      for (int i = 0; i < 200 && !read5_.load(); ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      end = true;
+      return Status::Ok();
+    }
+    if (index > 5) {
+      end = true;
+      return Status::Ok();
+    }
+    if (index == 5) read5_.store(true);
+    image = cv::Mat(120, 160, CV_8U, cv::Scalar(100 + 10 * static_cast<int>(index)));
+    return Status::Ok();
+  }
+
+ private:
+  std::atomic<bool> read5_{false};
+};
+
+TEST(StreamProcessor, NoFrameIsDeliveredPastAnEnd) {
+  StreamProcessor processor(Options(2, /*frames_in_flight=*/4));
+  StopBetweenReads source;
+  std::vector<std::size_t> seen;
+  const std::size_t delivered =
+      processor.Run(source, [&](const Frame& f) { seen.push_back(f.index); });
+  EXPECT_EQ(seen, (std::vector<std::size_t>{0, 1, 2, 3}));
+  EXPECT_EQ(delivered, 4u);
 }
 
 TEST(StreamOptions, ValidateRejectsNegativeCounts) {
