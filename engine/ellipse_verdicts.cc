@@ -211,8 +211,11 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
   for (uint32_t k = 0; k < cylinders.Size(); ++k) {
     if (!cylinders.masked(CylinderId(k))) out.order.push_back(k);
   }
-  std::stable_sort(out.order.begin(), out.order.end(), [&](uint32_t l, uint32_t r) {
-    return cylinders.sig(CylinderId(l)) > cylinders.sig(CylinderId(r));
+  // std::sort with the index as tie-break is the stable order without stable_sort's
+  // temporary buffer (an allocation per frame).
+  std::sort(out.order.begin(), out.order.end(), [&](uint32_t l, uint32_t r) {
+    const float sl = cylinders.sig(CylinderId(l)), sr = cylinders.sig(CylinderId(r));
+    return sl != sr ? sl > sr : l < r;
   });
   std::array<Vec2, 2 * CylinderStore::kOutlinePoints> caps;
   std::array<Vec2, 4 * CylinderStore::kOutlinePoints> hull;

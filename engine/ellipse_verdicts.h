@@ -108,6 +108,16 @@ struct EllipseVerdicts {
   std::vector<float> shading;
   std::vector<uint8_t> held;    // scratch: an unmasked cylinder holds it as a cap
   std::vector<uint32_t> order;  // scratch: the unmasked cylinders, strongest first
+  // Room for frames of up to `ellipses` registered ellipses and `cylinders` cylinders, so
+  // that judging them allocates nothing.
+  void Reserve(uint32_t ellipses, uint32_t cylinders) {
+    verdict.reserve(ellipses);
+    by.reserve(ellipses);
+    duplicate_of.reserve(ellipses);
+    shading.reserve(ellipses);
+    held.reserve(ellipses);
+    order.reserve(cylinders);
+  }
 };
 // `store` (optional): the frame's EllipseStore, for the cap candidates' support; without it
 // only strips are confirmed. `gradient` (optional): the frame's gradient, for the shading

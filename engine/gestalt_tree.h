@@ -100,12 +100,12 @@ struct GestaltCapacity {
       .collinearities = 12000,  // 5785
       .l_junctions = 17000,     // 8371
       .t_junctions = 750,       // 356
-      .e_junctions = 768,       // 332 (clutter, with cap candidates)
+      .e_junctions = 1536,      // 731 (clutter, with cap candidates)
       .apexes = 1024,
-      .ellipses = 64,
+      .ellipses = 384,          // 178 (clutter, with cap candidates)
       .line_end_links = 42000,  // 20840
       .step_hits = 96,          // 44
-      .overflow_words = 66000,  // 32968 (0.5 MB)
+      .overflow_words = 88000,  // 43010 (0.7 MB)
   };
   uint32_t closures = 3500;        // 1708
   uint32_t closure_steps = 53000;  // 26372: lines of all closures together
@@ -118,8 +118,8 @@ struct GestaltCapacity {
   uint32_t cubes = 500;             // 231
   uint32_t cube_keys = 320;         // 151: three-flap cubes tested for duplicates
   uint32_t cube_candidates = 1200;  // 570: flap corners waiting for a closing L-junction
-  uint32_t cylinders = 1024;        // 414 (clutter, with cap candidates)
-  uint32_t cylinder_keys = 24000;   // 10606: pairs of E-junctions and chain ends tried (way 2)
+  uint32_t cylinders = 1024;        // 523 (clutter, with cap candidates)
+  uint32_t cylinder_keys = 30000;   // 14718: pairs of E-junctions and chain ends tried (way 2)
   uint32_t rim_arcs = 1024;         // 425 (clutter): arcs that may be a cap's rim (way 4)
   uint32_t cones = 256;
 };

@@ -50,6 +50,17 @@ std::vector<CubeId> DetectedCubes(const CubeStore& cubes) {
   return ids;
 }
 
+std::vector<EllipseId> DetectedEllipses(const Frame& frame) {
+  const LineGrouper& g = frame.gestalts.grouper();
+  const std::vector<EllipseVerdict>& verdict = frame.ellipse_verdicts.verdict;
+  std::vector<EllipseId> ids;
+  if (verdict.size() != g.ellipse_count()) return ids;  // a failed frame, or none judged
+  for (uint32_t e = 0; e < g.ellipse_count(); ++e) {
+    if (IsReported(verdict[e])) ids.push_back(g.ellipse_id(e));
+  }
+  return ids;
+}
+
 std::vector<EllipseId> DetectedEllipses(const EllipseStore& ellipses) {
   // The store is ranked already; masked ones and cap candidates are left out.
   std::vector<EllipseId> ids;

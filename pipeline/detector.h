@@ -3,7 +3,7 @@
 //   gestalt::Detector detector;                        // options: budget, threads, ...
 //   const gestalt::Frame& f = detector.Detect(image);  // any 8/16-bit, 1/3/4-channel cv::Mat
 //   for (gestalt::CubeId c : gestalt::DetectedCubes(f.gestalts.cubes())) { ... }
-//   for (gestalt::EllipseId e : gestalt::DetectedEllipses(f.low_level.ellipses())) { ... }
+//   for (gestalt::EllipseId e : gestalt::DetectedEllipses(f)) { ... }
 //
 // Detect() runs the whole pipeline (grey, edges, lines, the anytime Gestalt loop) on the
 // calling thread plus the detector's own worker threads, within the options' budget, and
@@ -37,8 +37,12 @@ class Detector {
 
 // The detected cubes: valid and unmasked, strongest first (what `shapes` lists).
 std::vector<CubeId> DetectedCubes(const CubeStore& cubes);
-// The detected ellipses: unmasked, best first (what gestalts.ellipses lists); the store is
+// The frame's ellipses after the cylinders' verdicts (what gestalts.ellipses lists, in its
+// order: the stage's ellipses best first, then the confirmed caps); ids of the store
 // f.low_level.ellipses().
+std::vector<EllipseId> DetectedEllipses(const Frame& frame);
+// The ellipse stage's own: unmasked, no cap candidates, best first (what
+// gestalts.stage_ellipses lists).
 std::vector<EllipseId> DetectedEllipses(const EllipseStore& ellipses);
 
 }  // namespace gestalt

@@ -47,7 +47,10 @@ StreamProcessor::StreamProcessor(const StreamOptions& options)
 
 void StreamProcessor::WarmUp() {
   // Reserved even without a warm-up frame: the room does not depend on the frame size.
-  for (Frame& f : pool_) f.gestalts.Reserve(options_.capacity);
+  for (Frame& f : pool_) {
+    f.gestalts.Reserve(options_.capacity);
+    f.ellipse_verdicts.Reserve(options_.capacity.grouping.ellipses, options_.capacity.cylinders);
+  }
   const cv::Size size = options_.warm_up_size;
   if (size.width <= 0 || size.height <= 0) return;
   // A frame of that size with some structure (a grid of grey squares), so that every buffer
@@ -130,6 +133,7 @@ void SetAllocationProbe(AllocationProbe probe) { g_probe.store(probe); }
 void StreamProcessor::Compute(Frame& frame) {
   frame.detect_ms = frame.group_ms = frame.total_ms = 0;
   frame.allocations = -1;
+  frame.ellipse_verdicts.verdict.clear();
   if (!frame.status.ok()) return;
   const AllocationProbe probe = g_probe.load(std::memory_order_relaxed);
   const int64_t allocations_before = probe ? probe() : 0;
@@ -152,6 +156,7 @@ void StreamProcessor::Compute(Frame& frame) {
     } else {
       frame.gestalts.Run(budget);
     }
+    frame.gestalts.JudgeEllipses(frame.ellipse_verdicts);
     frame.group_ms = MsSince(group_start);
     frame.total_ms = frame.detect_ms + frame.group_ms;
   } catch (const std::exception& e) {

@@ -72,11 +72,15 @@ struct Frame {
   cv::Mat gray;   // 8-bit grey, what the kernels read
   LowLevelFrame low_level;
   GestaltTree gestalts;
+  // The ellipses' verdicts once the loop has ended (GestaltTree::JudgeEllipses): which of
+  // them the frame reports (DetectedEllipses in pipeline/detector.h, gestalts.ellipses).
+  // Judged inside group_ms, after the budget's loop.
+  EllipseVerdicts ellipse_verdicts;
   double timestamp_ms = -1;  // the source's time of the frame (video position); -1: none
   // Wall-clock milliseconds per stage. The frame's budget covers detect_ms + group_ms.
   double load_ms = 0;     // reading and decoding (not in the budget)
   double detect_ms = 0;   // grey conversion + low-level stage
-  double group_ms = 0;    // Gestalt stage (Prepare + anytime loop)
+  double group_ms = 0;    // Gestalt stage (Prepare + anytime loop + ellipse verdicts)
   double total_ms = 0;    // detect_ms + group_ms: what the budget bounds
   double latency_ms = 0;  // from the start of detect to the sink (includes waiting for order)
   // operator-new calls counted by the installed AllocationProbe during detect + group (-1 with

@@ -695,9 +695,7 @@ int RunDetect(const DetectOptions& options) {
       doc["gestalts"]["junctions"] = JunctionsJson(grouper);
       doc["shapes"] = ShapesJson(frame.gestalts);
       AddGestaltsJson(frame.gestalts, doc["gestalts"]);
-      EllipseVerdicts verdicts;
-      frame.gestalts.JudgeEllipses(verdicts);
-      AddCurvesJson(frame.low_level, doc["gestalts"], &verdicts);
+      AddCurvesJson(frame.low_level, doc["gestalts"], &frame.ellipse_verdicts);
       const GestaltCounts n = frame.gestalts.counts();
       doc["summary"]["gestalts"] = {{"closures", n.closures},
                                     {"rectangles", n.rectangles},

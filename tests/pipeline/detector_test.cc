@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
@@ -78,6 +80,31 @@ TEST(Detector, OneCallFindsTheDrawnEllipse) {
   EXPECT_NEAR(e.b, 60, 1.5);
   EXPECT_NEAR(e.angle * 180 / 3.14159265358979, 30, 1.0);
   EXPECT_FALSE(store.masked_by(found[0]).valid());
+  // No cylinder or ball here: the frame reports what the stage found.
+  EXPECT_EQ(DetectedEllipses(f), found);
+}
+
+// A Lambert-lit ball's outline is an ellipse the stage reports, but no flat circle: the
+// frame's verdicts leave it out (engine/ellipse_verdicts.h, the shading test).
+TEST(Detector, ShadedBallIsNoReportedEllipse) {
+  cv::Mat image(480, 640, CV_8U, cv::Scalar(120));
+  const double cx = 320, cy = 240, a = 80, b = 72, lx = -0.5, ly = -0.3;
+  const double lz = std::sqrt(1 - lx * lx - ly * ly);
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const double nx = (x - cx) / a, ny = (y - cy) / b, r2 = nx * nx + ny * ny;
+      if (r2 > 1) continue;
+      const double lambert = std::max(0.0, nx * lx + ny * ly + std::sqrt(1 - r2) * lz);
+      image.at<uint8_t>(y, x) = static_cast<uint8_t>(30 + 170 * lambert);
+    }
+  }
+  Detector detector(CycleOptions(1));
+  const Frame& f = detector.Detect(image);
+  ASSERT_TRUE(f.status.ok()) << f.status.message();
+  EXPECT_FALSE(DetectedEllipses(f.low_level.ellipses()).empty());
+  EXPECT_TRUE(DetectedEllipses(f).empty());
+  const Frame& bad = detector.Detect(cv::Mat(10, 10, CV_32FC1, cv::Scalar(0.5)));
+  EXPECT_TRUE(DetectedEllipses(bad).empty());
 }
 
 TEST(Detector, RepeatedCallsAreReproducibleAndABadImageIsAStatus) {
