@@ -84,12 +84,13 @@ double InteriorShading(const EdgeMapView& g, const Ellipse& e) {
              x1 = std::min<long>(g.width - 1, RoundToPixel(e.cx + reach));
   const long y0 = std::max(0L, RoundToPixel(e.cy - reach)),
              y1 = std::min<long>(g.height - 1, RoundToPixel(e.cy + reach));
-  Eigen::Matrix<double, 5, 5> normal = Eigen::Matrix<double, 5, 5>::Zero();
-  Eigen::Matrix<double, 5, 1> rhs = Eigen::Matrix<double, 5, 1>::Zero();
-  // Sums of the monomials over the samples, for the fit's spread: x, y, x^2, xy, y^2 and
-  // their products.
-  Eigen::Matrix<double, 5, 1> m1 = Eigen::Matrix<double, 5, 1>::Zero();
-  Eigen::Matrix<double, 5, 5> m2 = Eigen::Matrix<double, 5, 5>::Zero();
+  // Per sample the two gradient rows are rx = (1, 0, 2x, y, 0) and ry = (0, 1, 0, x, 2y), and
+  // the monomials (x, y, x^2, xy, y^2): the normal equations and the fit's spread need only
+  // the sums of the monomials of degree 1 to 4 and five gradient sums, accumulated here.
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  double sxxx = 0, sxxy = 0, sxyy = 0, syyy = 0;
+  double sxxxx = 0, sxxxy = 0, sxxyy = 0, sxyyy = 0, syyyy = 0;
+  double g1 = 0, g2 = 0, g3 = 0, g4 = 0, g5 = 0;
   std::size_t samples = 0;
   const double scale = e.a / kRampScale;  // gradient units -> grey levels per scaled unit
   for (double fy = static_cast<double>(y0); fy <= static_cast<double>(y1); fy += stride) {
@@ -102,18 +103,32 @@ double InteriorShading(const EdgeMapView& g, const Ellipse& e) {
                             static_cast<std::size_t>(px);
       const double x = d.x / e.a, y = d.y / e.a;
       const double gx = g.gx[i] * scale, gy = g.gy[i] * scale;
-      const Eigen::Matrix<double, 5, 1> rx(1, 0, 2 * x, y, 0), ry(0, 1, 0, x, 2 * y);
-      normal += rx * rx.transpose() + ry * ry.transpose();
-      rhs += rx * gx + ry * gy;
-      const Eigen::Matrix<double, 5, 1> mono(x, y, x * x, x * y, y * y);
-      m1 += mono;
-      m2 += mono * mono.transpose();
+      const double xx = x * x, xy = x * y, yy = y * y;
+      sx += x, sy += y, sxx += xx, sxy += xy, syy += yy;
+      sxxx += xx * x, sxxy += xx * y, sxyy += x * yy, syyy += yy * y;
+      sxxxx += xx * xx, sxxxy += xx * xy, sxxyy += xx * yy, sxyyy += xy * yy, syyyy += yy * yy;
+      g1 += gx, g2 += gy, g3 += x * gx, g4 += y * gx + x * gy, g5 += y * gy;
       ++samples;
     }
   }
   if (samples < kShadingMinSamples) return -1;
-  const Eigen::Matrix<double, 5, 1> c = normal.ldlt().solve(rhs);
   const double count = static_cast<double>(samples);
+  // normal = sum of rx rx^T + ry ry^T, rhs = sum of rx gx + ry gy.
+  Eigen::Matrix<double, 5, 5> normal;
+  normal << count, 0, 2 * sx, sy, 0,        //
+      0, count, 0, sx, 2 * sy,              //
+      2 * sx, 0, 4 * sxx, 2 * sxy, 0,       //
+      sy, sx, 2 * sxy, sxx + syy, 2 * sxy,  //
+      0, 2 * sy, 0, 2 * sxy, 4 * syy;
+  const Eigen::Matrix<double, 5, 1> rhs(g1, g2, 2 * g3, g4, 2 * g5);
+  const Eigen::Matrix<double, 5, 1> m1(sx, sy, sxx, sxy, syy);
+  Eigen::Matrix<double, 5, 5> m2;       // sum of mono mono^T
+  m2 << sxx, sxy, sxxx, sxxy, sxyy,     //
+      sxy, syy, sxxy, sxyy, syyy,       //
+      sxxx, sxxy, sxxxx, sxxxy, sxxyy,  //
+      sxxy, sxyy, sxxxy, sxxyy, sxyyy,  //
+      sxyy, syyy, sxxyy, sxyyy, syyyy;
+  const Eigen::Matrix<double, 5, 1> c = normal.ldlt().solve(rhs);
   const double mean = c.dot(m1) / count;
   const double spread = std::sqrt(std::max(0.0, c.dot(m2 * c) / count - mean * mean));
   // The rim's contrast: per rim point the strongest gradient across the rim within reach.
