@@ -317,6 +317,7 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
       if (std::abs(el.cx - ek.cx) > reach || std::abs(el.cy - ek.cy) > reach) continue;
       if (EllipseOverlap(el, ek) >= o.duplicate_overlap) {
         out.verdict[e] = EllipseVerdict::kDuplicate;
+        out.by[e] = CylinderId();
         out.duplicate_of[e] = k;
         break;
       }

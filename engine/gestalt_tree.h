@@ -88,7 +88,7 @@ struct GestaltCounts {
 // (GestaltTree::Used()); the largest counts are in the comments. 35000 cycles and a 20 ms
 // budget reach at most half of each default; a 350 ms budget (about 180000 cycles) goes up to
 // 30 % past the junction, link and overflow defaults on clutter, where a few frames (4 of 100
-// in one run) then grow a store once. Reserved, they take 6.5 MB of heap per tree (closure
+// in one run) then grow a store once. Reserved, they take 6.8 MB of heap per tree (closure
 // steps 1.3 MB, the per-line stores 2.0 MB), which becomes resident only as frames fill it:
 // the peak RSS of a 20 ms stream rose by under 1 MB. Fixed, not scaled by the image size:
 // lines and hypotheses follow a scene's clutter more than its pixel count (set them for larger
@@ -118,7 +118,7 @@ struct GestaltCapacity {
   uint32_t cubes = 500;             // 231
   uint32_t cube_keys = 320;         // 151: three-flap cubes tested for duplicates
   uint32_t cube_candidates = 1200;  // 570: flap corners waiting for a closing L-junction
-  uint32_t cylinders = 1024;        // 523 (clutter, with cap candidates)
+  uint32_t cylinders = 1100;        // 523 (clutter, with cap candidates)
   uint32_t cylinder_keys = 30000;   // 14718: pairs of E-junctions and chain ends tried (way 2)
   uint32_t rim_arcs = 1024;         // 425 (clutter): arcs that may be a cap's rim (way 4)
   uint32_t cones = 256;

@@ -54,7 +54,8 @@ std::vector<EllipseId> DetectedEllipses(const Frame& frame) {
   const LineGrouper& g = frame.gestalts.grouper();
   const std::vector<EllipseVerdict>& verdict = frame.ellipse_verdicts.verdict;
   std::vector<EllipseId> ids;
-  if (verdict.size() != g.ellipse_count()) return ids;  // a failed frame, or none judged
+  // A failed frame, or none judged.
+  if (!frame.status.ok() || verdict.size() != g.ellipse_count()) return ids;
   for (uint32_t e = 0; e < g.ellipse_count(); ++e) {
     if (IsReported(verdict[e])) ids.push_back(g.ellipse_id(e));
   }

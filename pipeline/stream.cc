@@ -107,7 +107,7 @@ class CountedSource final : public FrameSource {
 
 // Reads frame `index` from the source into the slot, timing it; never throws. Returns false
 // when the source has no such frame: the slot's state (status, index, time) is then left as it
-// was, so the frame last delivered from it stays intact.
+// was. (A random-access frame read after a lower index ended is computed but not delivered.)
 bool ReadInto(FrameSource& source, std::size_t index, Frame& f) {
   const auto start = std::chrono::steady_clock::now();
   bool end = false;
@@ -161,6 +161,7 @@ void StreamProcessor::Compute(Frame& frame) {
     frame.total_ms = frame.detect_ms + frame.group_ms;
   } catch (const std::exception& e) {
     frame.status = DataLoss(std::string("internal error: ") + e.what());
+    frame.ellipse_verdicts.verdict.clear();
   }
   if (probe) frame.allocations = probe() - allocations_before;
 }
@@ -207,6 +208,14 @@ std::size_t StreamProcessor::Run(FrameSource& source, const SinkFn& sink) {
     flow::graph g;
     std::size_t next = 0;
     std::atomic<bool> ended{false};  // set once the source has ended
+    // The lowest index the source ended at so far: later random-access frames are not read.
+    std::atomic<std::size_t> first_end{SIZE_MAX};
+    const auto note_end = [&](std::size_t index) {
+      ended.store(true);
+      std::size_t seen = first_end.load();
+      while (index < seen && !first_end.compare_exchange_weak(seen, index)) {
+      }
+    };
     flow::input_node<Ticket> input(g, [&](tbb::flow_control& fc) -> Ticket {
       if (ended.load()) {
         fc.stop();
@@ -219,13 +228,13 @@ std::size_t StreamProcessor::Run(FrameSource& source, const SinkFn& sink) {
     // order and a serial node queues them first in, first out).
     flow::function_node<Ticket, Ticket> read(g, flow::serial, [&](Ticket t) {
       t.end = ended.load() || !ReadInto(source, t.index, slot(t.index));
-      if (t.end) ended.store(true);
+      if (t.end) note_end(t.index);
       return t;
     });
     flow::function_node<Ticket, Ticket> compute(g, flow::unlimited, [&](Ticket t) {
       if (!sequential && !t.end) {
-        t.end = !ReadInto(source, t.index, slot(t.index));
-        if (t.end) ended.store(true);
+        t.end = t.index > first_end.load() || !ReadInto(source, t.index, slot(t.index));
+        if (t.end) note_end(t.index);
       }
       if (!t.end) {
         starts[t.index % slots] = std::chrono::steady_clock::now();

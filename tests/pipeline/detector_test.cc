@@ -82,6 +82,10 @@ TEST(Detector, OneCallFindsTheDrawnEllipse) {
   EXPECT_FALSE(store.masked_by(found[0]).valid());
   // No cylinder or ball here: the frame reports what the stage found.
   EXPECT_EQ(DetectedEllipses(f), found);
+  // A failed frame in the same slot reports none (its status, not the last frame's verdicts).
+  const Frame& bad = detector.Detect(cv::Mat(10, 10, CV_32FC1, cv::Scalar(0.5)));
+  EXPECT_FALSE(bad.status.ok());
+  EXPECT_TRUE(DetectedEllipses(bad).empty());
 }
 
 // A Lambert-lit ball's outline is an ellipse the stage reports, but no flat circle: the
@@ -103,8 +107,6 @@ TEST(Detector, ShadedBallIsNoReportedEllipse) {
   ASSERT_TRUE(f.status.ok()) << f.status.message();
   EXPECT_FALSE(DetectedEllipses(f.low_level.ellipses()).empty());
   EXPECT_TRUE(DetectedEllipses(f).empty());
-  const Frame& bad = detector.Detect(cv::Mat(10, 10, CV_32FC1, cv::Scalar(0.5)));
-  EXPECT_TRUE(DetectedEllipses(bad).empty());
 }
 
 TEST(Detector, RepeatedCallsAreReproducibleAndABadImageIsAStatus) {
