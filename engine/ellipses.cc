@@ -11,6 +11,9 @@
 namespace gestalt {
 namespace {
 
+// Reserved strip lines, proposals and line owners (EllipseFinder::Reserve).
+constexpr std::size_t kStripRoom = 2500;
+
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 // Grid cell of the arc start points, px: a few cells cover the largest junction gap.
 constexpr float kCellPx = 32.0f;
@@ -144,6 +147,12 @@ void EllipseFinder::Reserve(std::size_t arcs) {
   candidate_arcs_.reserve(arcs * 2);
   rank_.reserve(arcs);
   group_.reserve(64);
+  // The strips' lines, proposals and line owners follow the lines, not the arcs: room for
+  // about twice the most lines of a rendered clutter frame (1219, GestaltCapacity) and as many
+  // proposals.
+  strip_lines_.reserve(kStripRoom);
+  strip_proposals_.reserve(kStripRoom);
+  line_owner_.reserve(kStripRoom);
 }
 
 void EllipseFinder::FindStrips(const LineStore& lines, float line_tolerance_px,

@@ -61,6 +61,20 @@ TEST(RunLowLevelSerial, SecondFrameOfOneSizeAllocatesNothing) {
     EXPECT_EQ(other.count(), 0) << "another image of the same size";
   }
   EXPECT_GT(frame.summary().edgels, 0u);
+  // Rows of thin bars: each bar's two long edges are a strip (a flat cap candidate), far more
+  // strips than the scenes above gave; the strips' buffers are reserved too.
+  cv::Mat bars = testing::FlatImage(kVga, 200);
+  for (int y = 8; y + 6 < kVga.height; y += 16) {
+    for (int x = 8; x + 24 < kVga.width; x += 32) {
+      bars(cv::Rect(x, y, 24, 5)).setTo(cv::Scalar(60));
+    }
+  }
+  {
+    AllocationCount strips;
+    RunLowLevelSerial(ViewOfMat(bars), options, frame);
+    EXPECT_EQ(strips.count(), 0) << "a frame of many strips";
+  }
+  EXPECT_GT(frame.summary().lines, 1000u);
 }
 
 // Reserve() sizes a duplicate table up front: that many keys then go in without allocating,
