@@ -207,17 +207,16 @@ std::size_t StreamProcessor::Run(FrameSource& source, const SinkFn& sink) {
     namespace flow = tbb::flow;
     flow::graph g;
     std::size_t next = 0;
-    std::atomic<bool> ended{false};  // set once the source has ended
-    // The lowest index the source ended at so far: later random-access frames are not read.
+    // The lowest index the source ended at so far (SIZE_MAX: none): no frame past it is read.
     std::atomic<std::size_t> first_end{SIZE_MAX};
+    const auto ended = [&] { return first_end.load() != SIZE_MAX; };
     const auto note_end = [&](std::size_t index) {
-      ended.store(true);
       std::size_t seen = first_end.load();
       while (index < seen && !first_end.compare_exchange_weak(seen, index)) {
       }
     };
     flow::input_node<Ticket> input(g, [&](tbb::flow_control& fc) -> Ticket {
-      if (ended.load()) {
+      if (ended()) {
         fc.stop();
         return {};
       }
@@ -227,7 +226,7 @@ std::size_t StreamProcessor::Run(FrameSource& source, const SinkFn& sink) {
     // Sequential sources: one read at a time, in index order (the limiter passes tickets in
     // order and a serial node queues them first in, first out).
     flow::function_node<Ticket, Ticket> read(g, flow::serial, [&](Ticket t) {
-      t.end = ended.load() || !ReadInto(source, t.index, slot(t.index));
+      t.end = ended() || !ReadInto(source, t.index, slot(t.index));
       if (t.end) note_end(t.index);
       return t;
     });

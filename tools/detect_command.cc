@@ -447,10 +447,10 @@ class OverlayOutput {
                std::string& warn) {
     if (dir_)
       return WriteOverlayPanels(*dir_ / (stem + ".png"), frame.image, frame.gestalts, layers,
-                                &frame.low_level);
+                                &frame.low_level, &frame.ellipse_verdicts);
     if (!video_path_ || failed_) return Status::Ok();
-    if (Status s =
-            DrawOverlayPanels(frame.image, frame.gestalts, layers, panels_, &frame.low_level);
+    if (Status s = DrawOverlayPanels(frame.image, frame.gestalts, layers, panels_, &frame.low_level,
+                                     &frame.ellipse_verdicts);
         !s.ok()) {
       return s;
     }

@@ -543,7 +543,8 @@ void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts,
 }
 
 Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const OverlayLayers& layers,
-                         cv::Mat& all, const LowLevelFrame* low_level) {
+                         cv::Mat& all, const LowLevelFrame* low_level,
+                         const EllipseVerdicts* verdicts) {
   const LineGrouper& g = tree.grouper();
   const std::vector<Segment2> lines = SegmentsOf(g.lines());
   cv::Mat first, plain;
@@ -624,11 +625,14 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
   shape_label += ", cyl./cones " + std::to_string(curved);
   if (low_level != nullptr) {
     // The reported ellipses after the cylinders' verdicts, as gestalts.ellipses.
-    EllipseVerdicts verdicts;
-    tree.JudgeEllipses(verdicts);
+    EllipseVerdicts judged;
+    if (verdicts == nullptr) {
+      tree.JudgeEllipses(judged);
+      verdicts = &judged;
+    }
     int ellipses = 0;
-    for (uint32_t e = 0; e < verdicts.verdict.size(); ++e) {
-      if (!IsReported(verdicts.verdict[e])) continue;
+    for (uint32_t e = 0; e < verdicts->verdict.size(); ++e) {
+      if (!IsReported(verdicts->verdict[e])) continue;
       DrawEllipse(shapes, g.ellipse(e), cv::Scalar(255, 0, 255), 2);
       ++ellipses;
     }
@@ -644,9 +648,11 @@ Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const Ov
 
 Status WriteOverlayPanels(const std::filesystem::path& path, const cv::Mat& image,
                           const GestaltTree& tree, const OverlayLayers& layers,
-                          const LowLevelFrame* low_level) {
+                          const LowLevelFrame* low_level, const EllipseVerdicts* verdicts) {
   cv::Mat all;
-  if (Status s = DrawOverlayPanels(image, tree, layers, all, low_level); !s.ok()) return s;
+  if (Status s = DrawOverlayPanels(image, tree, layers, all, low_level, verdicts); !s.ok()) {
+    return s;
+  }
   return WritePng(path, all);
 }
 

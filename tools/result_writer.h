@@ -83,13 +83,17 @@ Status DrawBase(const cv::Mat& image, const std::vector<Segment2>& lines,
 // lines as `layers` asks, (2) the unmasked closures, (3) the unmasked rectangles (and the
 // unmasked flaps' shared edges), (4) the detected shapes (unmasked cubes: outline, visible
 // edges, estimated hidden vertex).
-// With `low_level`, panel (1) also shows the arcs and panel (4) the unmasked ellipses.
+// With `low_level`, panel (1) also shows the arcs and panel (4) the reported ellipses: those
+// `verdicts` reports (the frame's, Frame::ellipse_verdicts), or without it the tree's verdicts
+// judged here.
 Status WriteOverlayPanels(const std::filesystem::path& path, const cv::Mat& image,
                           const GestaltTree& tree, const OverlayLayers& layers = {},
-                          const LowLevelFrame* low_level = nullptr);
+                          const LowLevelFrame* low_level = nullptr,
+                          const EllipseVerdicts* verdicts = nullptr);
 // The same four panels into `panels` (2 x the image's size, 8-bit BGR), e.g. for a video.
 Status DrawOverlayPanels(const cv::Mat& image, const GestaltTree& tree, const OverlayLayers& layers,
-                         cv::Mat& panels, const LowLevelFrame* low_level = nullptr);
+                         cv::Mat& panels, const LowLevelFrame* low_level = nullptr,
+                         const EllipseVerdicts* verdicts = nullptr);
 
 // gestalts.arcs as [cx, cy, r, start_deg, span_deg] (the arc runs from start_deg through
 // start_deg + span_deg, angles from +x toward +y); gestalts.stage_ellipses (the ellipse
