@@ -256,6 +256,17 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
       out.verdict[cap0] = EllipseVerdict::kConfirmedCap;
       out.by[cap0] = c;
     }
+    if (o.two_cap_caps && cylinders.kind(c) == CylinderKind::kTwoCaps) {
+      // Either cap, the arcs' candidates only (a strip's body needs the one-cap test).
+      for (int cap = 0; cap < 2; ++cap) {
+        const uint32_t e = cylinders.ellipse(c, cap);
+        if (e < n && out.verdict[e] == EllipseVerdict::kCandidate && !g.ellipse_strip(e) &&
+            confirmable(e)) {
+          out.verdict[e] = EllipseVerdict::kConfirmedCap;
+          out.by[e] = c;
+        }
+      }
+    }
     if (!o.silhouettes) continue;
     const std::size_t nh = cylinders.OutlineInto(c, caps, hull);
     const std::span<const Vec2> outline(hull.data(), nh);

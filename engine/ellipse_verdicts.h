@@ -18,7 +18,8 @@
 //    outline) is not reported unless an unmasked cylinder holds it as a cap.
 //  - Of two reported ellipses that overlap by `duplicate_overlap` or more (the two edges of a
 //    thick rim, which the stage keeps apart), only the stronger is reported.
-// The arcs' laxer partial cap candidates are confirmed the same way only when edgels support
+// The arcs' laxer partial cap candidates are confirmed the same way (and by a two-cap cylinder
+// on either of its caps: `two_cap_caps`) only when edgels support
 // them as a whole ellipse's are (min_arc_cap_support, the stage's EllipseOptions::min_support)
 // and they lack only the arcs' coverage: most are fitted to 35 % of a rim, and a cylinder on
 // one confirms that a cap is there, not the fit's shape (on playground-seq at 50 ms, 2 of 10
@@ -53,6 +54,13 @@ struct EllipseVerdictOptions {
   // ... and the arcs' cap candidates supported along this share of their perimeter (above 1:
   // none). EllipseOptions::min_support's default, the stage's bound for a whole ellipse.
   double min_arc_cap_support = 0.75;
+  // ... by two-cap cylinders too (either cap), the arcs' candidates only: two rims joined by
+  // sides are stronger evidence than one, but a strip over a box's front face is joined to its
+  // bottom edge by the same sides, and only the one-cap cylinders' body-shading test tells a
+  // strip's body apart (a strip or a flat ellipse stays the one-cap cylinders' to confirm). On
+  // the synthetic sets most are the caps of lying cylinders; docs/RESULTS.md, "Ellipses
+  // confirmed by cylinders".
+  bool two_cap_caps = true;
   // Reported ellipses flatter than this (minor over major axis) become cap candidates, which
   // only a one-cap cylinder confirms, as for the strips. 0.2 is the flattest ellipse the stage
   // is asked to find alone (issue 5); below it the two rims are nearly parallel lines a few

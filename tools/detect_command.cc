@@ -251,6 +251,8 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.verdicts.flat_max_minor_px = v; }},
     {"verdicts.max_interior_shading",
      [](StreamOptions& o, double v) { o.gestalts.verdicts.max_interior_shading = v; }},
+    {"verdicts.two_cap_caps",
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.two_cap_caps = v != 0; }},
     {"verdicts.min_arc_cap_support",
      [](StreamOptions& o, double v) { o.gestalts.verdicts.min_arc_cap_support = v; }},
     {"verdicts.duplicate_overlap",

@@ -501,12 +501,14 @@ void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts,
   nlohmann::json stage = nlohmann::json::array();
   nlohmann::json caps = nlohmann::json::array();
   std::vector<const Ellipse*> registered;
+  std::vector<float> support;  // of each registered ellipse: its edgels' share of the rim
   const EllipseStore& es = low_level.ellipses();
   for (uint32_t i = 0; i < es.Size(); ++i) {
     const EllipseId id(i);
     if (es.masked_by(id).valid()) continue;
     (es.cap_only(id) ? caps : stage).push_back(EllipseJson(es.ellipse(id)));
     registered.push_back(&es.ellipse(id));
+    support.push_back(es.support(id));
   }
   // gestalts.ellipses: what the frame reports after the cylinders' verdicts (the stage's
   // ellipses without their silhouettes, then the confirmed caps), with their ids.
@@ -531,6 +533,7 @@ void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts,
                                {"cylinder", IdOrNullJson(verdicts->by[e])}};
       if (v == EllipseVerdict::kShaded) change["interior_shading"] = Round2(verdicts->shading[e]);
       if (v == EllipseVerdict::kDuplicate) change["duplicate_of"] = verdicts->duplicate_of[e];
+      if (v == EllipseVerdict::kConfirmedCap) change["support"] = Round2(support[e]);
       changes.push_back(std::move(change));
     }
   }

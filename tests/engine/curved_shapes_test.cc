@@ -622,6 +622,49 @@ TEST(EllipseVerdicts, DuplicateIsReportedOnce) {
   for (const EllipseVerdict e : v.verdict) EXPECT_EQ(e, EllipseVerdict::kReported);
 }
 
+// A standing cylinder seen from above: the stage reports its top cap, and proposes the bottom
+// rim, whose far half the body hides, only as an arcs' cap candidate (supported along about
+// half its perimeter). The two-cap cylinder on both confirms such a candidate when its edgels
+// support it as the bound asks (a one-cap cylinder asks the same); the default bound, a whole
+// ellipse's, leaves a half-hidden rim a candidate.
+TEST(EllipseVerdicts, TwoCapCylinderConfirmsItsArcCap) {
+  const Ellipse top{160, 70, 40, 18, 0}, bottom{160, 190, 40, 18, 0};
+  std::vector<cv::Point2d> truth;
+  const cv::Mat img = DrawCylinder(top, bottom, 90, 150, truth);
+  struct Judged {
+    EllipseVerdict top, rim;
+    bool by_two_caps;  // the rim's verdict came from a two-cap cylinder
+  };
+  const auto judge = [&](double min_support, bool two_cap_caps) {
+    GestaltOptions o;
+    o.verdicts.min_arc_cap_support = min_support;
+    o.verdicts.two_cap_caps = two_cap_caps;
+    Frame f(img, o);
+    f.tree.Run(Budget::Cycles(kManyCycles));
+    const EllipseStore& es = f.low_level.ellipses();
+    EXPECT_GE(es.Size(), 2u);
+    EXPECT_FALSE(es.cap_only(EllipseId(0)));
+    EXPECT_TRUE(es.cap_only(EllipseId(1)));
+    EXPECT_LT(Distance(Vec2{es.ellipse(EllipseId(1)).cx, es.ellipse(EllipseId(1)).cy},
+                       Vec2{bottom.cx, bottom.cy}),
+              1.0);
+    EXPECT_NEAR(es.support(EllipseId(1)), 0.5, 0.1);
+    EllipseVerdicts v;
+    f.tree.JudgeEllipses(v);
+    EXPECT_GE(v.verdict.size(), 2u);
+    if (v.verdict.size() < 2) return Judged{};
+    return Judged{v.verdict[0], v.verdict[1],
+                  v.by[1].valid() && f.tree.cylinders().kind(v.by[1]) == CylinderKind::kTwoCaps};
+  };
+  const Judged lax = judge(0.45, true);
+  EXPECT_EQ(lax.top, EllipseVerdict::kReported);
+  EXPECT_EQ(lax.rim, EllipseVerdict::kConfirmedCap);
+  EXPECT_TRUE(lax.by_two_caps);
+  EXPECT_EQ(judge(0.45, false).rim, EllipseVerdict::kCandidate);  // no one-cap cylinder holds it
+  EXPECT_EQ(judge(EllipseVerdictOptions{}.min_arc_cap_support, true).rim,
+            EllipseVerdict::kCandidate);
+}
+
 TEST(EllipseVerdicts, OverlapOfFilledEllipses) {
   const Ellipse e{100, 80, 30, 12, 0.4};
   EXPECT_NEAR(EllipseOverlap(e, e), 1.0, 1e-9);
