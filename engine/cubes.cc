@@ -43,7 +43,8 @@ int Evidence(CubeKind k) {
 
 CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
                          const std::array<uint32_t, 3>& flaps, uint32_t closing_l,
-                         double parallelity, double ratio, double sig, bool valid) {
+                         double parallelity, double ratio, double sig, bool valid,
+                         double edge_step) {
   const CubeId id(Size());
   kind_.push_back(kind);
   geo_.push_back(geo);
@@ -52,6 +53,7 @@ CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
   parallelity_.push_back(static_cast<float>(parallelity));
   ratio_.push_back(static_cast<float>(ratio));
   sig_.push_back(static_cast<float>(sig));
+  edge_step_.push_back(static_cast<float>(edge_step));
   valid_.push_back(valid ? 1 : 0);
   Vec2 c{0, 0};
   for (int k = 1; k <= 6; ++k) c = c + geo.v[k] * (1.0 / 6);
@@ -75,7 +77,7 @@ void CubeStore::Reserve(std::size_t n) {
   geo_.reserve(n);
   flaps_.reserve(n);
   closing_l_.reserve(n);
-  for (auto* c : {&parallelity_, &ratio_, &sig_, &radius_}) c->reserve(n);
+  for (auto* c : {&parallelity_, &ratio_, &sig_, &edge_step_, &radius_}) c->reserve(n);
   valid_.reserve(n);
   centre_.reserve(n);
   masked_by_.reserve(n);
@@ -90,6 +92,7 @@ void CubeStore::Clear() {
   parallelity_.clear();
   ratio_.clear();
   sig_.clear();
+  edge_step_.clear();
   valid_.clear();
   centre_.clear();
   radius_.clear();
@@ -165,9 +168,11 @@ void ClaimByCylinders(CubeStore& cubes, CylinderStore& cylinders, std::span<cons
 
 // --- former ---
 
-void CubeFormer::Prepare(const CubeOptions& options, const uint8_t* edges, int width, int height) {
+void CubeFormer::Prepare(const CubeOptions& options, const uint8_t* edges, int width, int height,
+                         const EdgeMapView& gradient) {
   options_ = options;
   edges_ = edges;
+  gradient_ = gradient;
   width_ = width;
   height_ = height;
   store_.Clear();
@@ -220,6 +225,58 @@ bool CubeFormer::Measure(const CubeOptions& o, CubeGeometry& geo, double& parall
   return centre_inside && parallelity <= o.max_parallelity && ratio <= o.max_ratio;
 }
 
+double CubeFormer::EdgeStep(Vec2 a, Vec2 b) const {
+  const EdgeMapView& g = gradient_;
+  const double len = Distance(a, b);
+  if (g.gx == nullptr || g.gy == nullptr || len < 1) return -1;
+  const Vec2 d = (b - a) * (1.0 / len), n{-d.y, d.x};
+  constexpr int kReach = kEdgeStepReachPx;
+  std::array<double, 2 * kReach + 1> profile{};
+  const int samples = std::max(kEdgeStepMinSamples, static_cast<int>(kEdgeStepMiddle * len));
+  int used = 0;
+  for (int i = 0; i < samples; ++i) {
+    const double t = 0.5 - kEdgeStepMiddle / 2 + kEdgeStepMiddle * (i + 0.5) / samples;
+    const Vec2 p = a + d * (len * t);
+    // The whole profile inside the image, or none of it.
+    const Vec2 lo = p - n * kReach, hi = p + n * kReach;
+    if (std::min(lo.x, hi.x) < 0 || std::min(lo.y, hi.y) < 0 ||
+        std::max(lo.x, hi.x) > g.width - 1 || std::max(lo.y, hi.y) > g.height - 1) {
+      continue;
+    }
+    for (int k = -kReach; k <= kReach; ++k) {
+      const Vec2 q = p + n * k;
+      const std::size_t at =
+          static_cast<std::size_t>(std::lround(q.y)) * static_cast<std::size_t>(g.width) +
+          static_cast<std::size_t>(std::lround(q.x));
+      profile[static_cast<std::size_t>(k + kReach)] += g.gx[at] * n.x + g.gy[at] * n.y;
+    }
+    ++used;
+  }
+  if (used == 0) return -1;
+  double sum = 0, magnitude = 0;
+  for (const double v : profile) {
+    sum += v;
+    magnitude += std::abs(v);
+  }
+  return magnitude > 0 ? std::abs(sum) / magnitude : -1;
+}
+
+double CubeFormer::FlapEdgeStep(const FlapGeometry& geo) const {
+  double weighted = 0, length = 0;
+  const auto add = [&](Vec2 p, Vec2 q) {
+    const double s = EdgeStep(p, q);
+    if (s < 0) return;
+    weighted += s * Distance(p, q);
+    length += Distance(p, q);
+  };
+  add(geo.inner[0], geo.inner[1]);  // the fold
+  for (int r = 0; r < 2; ++r) {
+    add(geo.outer[r][0], geo.outer[r][1]);
+    for (int k = 0; k < 2; ++k) add(geo.inner[k], geo.outer[r][k]);
+  }
+  return length > 0 ? weighted / length : -1;
+}
+
 void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const FlapStore& flaps,
                         FlapId f, std::vector<CubeId>& created) {
   created.clear();
@@ -264,8 +321,10 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
              geo.outer[1][1],
              mid};
     if (!Duplicate(two, CubeKind::kTwoFaces)) {
+      const double step = options_.min_edge_step > 0 ? FlapEdgeStep(geo) : -1;
+      const bool stepped = step < 0 || step >= options_.min_edge_step;
       created.push_back(store_.Append(CubeKind::kTwoFaces, two, {f.value, kNone, kNone}, kNone, 0,
-                                      1, options_.two_face_weight * flaps.sig(f), true));
+                                      1, options_.two_face_weight * flaps.sig(f), stepped, step));
     }
   }
   // Way 2 (reference 8.2: only when no 3-flap cube exists): candidates for a closing corner.

@@ -119,12 +119,31 @@ struct CubeOptions {
   double silhouette_ellipse_inside = 0.9;
   double silhouette_ellipse_area = 1.5;
   bool silhouettes = true;  // create way-5 hypotheses at all
+  // Way 3: a cuboid's faces are bounded by steps of brightness -- its outline against the
+  // background and the fold between two faces -- not by thin painted lines, which a tiled
+  // floor's grout or a plank floor's joints draw as flaps just as well. EdgeStep (across each
+  // of the flap's seven edges, the gradient along the normal averaged over the edge's middle,
+  // summed over the offsets within kEdgeStepReachPx, over the sum of its magnitudes: 1 for a
+  // step, 0 for a thin line of either polarity) averaged over the edges by length must reach
+  // this, or the two-face cube is kept invalid (masked). The true two-face cubes read 0.65 or
+  // more on the three synthetic sets and 0.47-0.70 on the HOPE photos (print beside the
+  // edges), clutter's false ones on tiled floors from 0.05; 0.4 keeps every true one measured
+  // (docs/RESULTS.md, "Edge steps"). 0: off.
+  double min_edge_step = 0.4;
   // Across classes (ClaimByCylinders): a cube of the weakest evidence (two faces, a
   // silhouette) whose box overlaps an unmasked cylinder's by this IoU or more is that
   // cylinder -- its body and cap found as two "faces", or its outline cut into six lines.
   // On playground-seq at 50 ms it removed 9 false cubes and no true one (docs/RESULTS.md).
   double cylinder_overlap = 0.5;
 };
+
+// EdgeStep: the profile across an edge reaches this far (px) to each side, the gradient
+// operator's 2 px (kernels/edges.h) beyond a thin line up to 4 px wide, and is averaged over
+// the edge's middle kEdgeStepMiddle (clear of the corners, where other edges cross the
+// profile), at one sample per pixel and at least kEdgeStepMinSamples.
+inline constexpr int kEdgeStepReachPx = 6;
+inline constexpr double kEdgeStepMiddle = 0.6;
+inline constexpr int kEdgeStepMinSamples = 4;
 
 enum class CubeKind : uint8_t { kThreeFlaps = 0, kClosedFlap = 1, kTwoFaces = 2, kSilhouette = 3 };
 // How much a kind has seen: three rectangles (2) > a flap closed by a corner (1) > two faces
@@ -143,8 +162,11 @@ class CubeStore {
  public:
   void Clear();  // keeps the columns' capacity
   void Reserve(std::size_t cubes);
+  // `edge_step`: for kTwoFaces, the flap's EdgeStep (CubeOptions::min_edge_step); -1: not
+  // measured.
   CubeId Append(CubeKind kind, const CubeGeometry& geo, const std::array<uint32_t, 3>& flaps,
-                uint32_t closing_l, double parallelity, double ratio, double sig, bool valid);
+                uint32_t closing_l, double parallelity, double ratio, double sig, bool valid,
+                double edge_step = -1);
   uint32_t Size() const { return static_cast<uint32_t>(kind_.size()); }
   CubeKind kind(CubeId c) const { return kind_[c.value]; }
   const CubeGeometry& geometry(CubeId c) const { return geo_[c.value]; }
@@ -154,6 +176,7 @@ class CubeStore {
   float parallelity(CubeId c) const { return parallelity_[c.value]; }
   float ratio(CubeId c) const { return ratio_[c.value]; }
   float sig(CubeId c) const { return sig_[c.value]; }
+  float edge_step(CubeId c) const { return edge_step_[c.value]; }
   // Passed the geometry tests (8.3); invalid cubes are kept but masked.
   bool valid(CubeId c) const { return valid_[c.value] != 0; }
   CubeId masked_by(CubeId c) const { return CubeId(masked_by_[c.value]); }
@@ -167,9 +190,10 @@ class CubeStore {
   // Convex hull of the 7 visible and the hidden vertex: the cuboid's silhouette.
   std::vector<Vec2> Outline(CubeId c) const;
   std::vector<std::size_t> ColumnSizes() const {
-    return {kind_.size(),        geo_.size(),    flaps_.size(),     closing_l_.size(),
-            parallelity_.size(), ratio_.size(),  sig_.size(),       valid_.size(),
-            centre_.size(),      radius_.size(), masked_by_.size(), claimed_by_.size()};
+    return {kind_.size(),        geo_.size(),    flaps_.size(),  closing_l_.size(),
+            parallelity_.size(), ratio_.size(),  sig_.size(),    edge_step_.size(),
+            valid_.size(),       centre_.size(), radius_.size(), masked_by_.size(),
+            claimed_by_.size()};
   }
 
  private:
@@ -178,7 +202,7 @@ class CubeStore {
   std::vector<CubeGeometry> geo_;
   std::vector<std::array<uint32_t, 3>> flaps_;
   std::vector<uint32_t> closing_l_;
-  std::vector<float> parallelity_, ratio_, sig_;
+  std::vector<float> parallelity_, ratio_, sig_, edge_step_;
   std::vector<uint8_t> valid_;
   std::vector<Vec2> centre_;
   std::vector<float> radius_;
@@ -199,7 +223,10 @@ class CubeFormer {
  public:
   // `edges`: one byte per pixel, non-zero where an edgel lies (row-major, width x height);
   // must outlive the former's use (way 4 reads it).
-  void Prepare(const CubeOptions& options, const uint8_t* edges, int width, int height);
+  // `gradient` (optional): the frame's gradient, for the two-face cubes' edge steps; without
+  // it they are not measured (and pass).
+  void Prepare(const CubeOptions& options, const uint8_t* edges, int width, int height,
+               const EdgeMapView& gradient = {});
   void OnFlap(const LineGrouper& g, const RectangleStore& rects, const FlapStore& flaps, FlapId f,
               std::vector<CubeId>& created);
   void OnLJunction(const LineGrouper& g, const FlapStore& flaps, uint32_t l,
@@ -240,8 +267,14 @@ class CubeFormer {
   // Is there an earlier cube with at least this kind's evidence at the same vertices?
   bool Duplicate(const CubeGeometry& geo, CubeKind kind) const;
   double EdgeSupport(Vec2 a, Vec2 b) const;
+  // How step-like the brightness across segment a-b is (CubeOptions::min_edge_step), -1
+  // without a gradient or inside kEdgeStepReachPx of the border all along; FlapEdgeStep: over
+  // the flap's seven edges, weighted by length.
+  double EdgeStep(Vec2 a, Vec2 b) const;
+  double FlapEdgeStep(const FlapGeometry& geo) const;
   CubeOptions options_;
   const uint8_t* edges_ = nullptr;
+  EdgeMapView gradient_;
   int width_ = 0, height_ = 0;
   CubeStore store_;
   std::vector<Vec2> outline_;  // scratch for OnClosure

@@ -26,7 +26,7 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
                 static_cast<std::size_t>(x)] = 1;
     }
   }
-  cubes_.Prepare(options.cubes, edge_map_.data(), w, h);
+  cubes_.Prepare(options.cubes, edge_map_.data(), w, h, gradient);
   cylinders_.Prepare(options.cylinders, edge_map_.data(), w, h, gradient);
   cones_.Prepare(options.cones, edge_map_.data(), w, h, gradient);
   verdict_options_ = options.verdicts;
@@ -228,6 +228,9 @@ Status GestaltOptions::Validate() const {
     return InvalidArgument("rectangles.max_side_angle must be > 0");
   }
   if (!(flaps.min_bend >= 0)) return InvalidArgument("flaps.min_bend must be >= 0");
+  if (!(cubes.min_edge_step >= 0 && cubes.min_edge_step <= 1)) {
+    return InvalidArgument("cubes.min_edge_step must be in [0, 1]");
+  }
   if (Status s = cylinders.Validate(); !s.ok()) return s;
   if (Status s = cones.Validate(); !s.ok()) return s;
   if (Status s = verdicts.Validate(); !s.ok()) return s;

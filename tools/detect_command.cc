@@ -93,6 +93,7 @@ constexpr Setting kSettings[] = {
     {"cubes.edge_closing",
      [](StreamOptions& o, double v) { o.gestalts.cubes.edge_closing = v != 0; }},
     {"cubes.two_faces", [](StreamOptions& o, double v) { o.gestalts.cubes.two_faces = v != 0; }},
+    {"cubes.min_edge_step", [](StreamOptions& o, double v) { o.gestalts.cubes.min_edge_step = v; }},
     {"cubes.silhouettes",
      [](StreamOptions& o, double v) { o.gestalts.cubes.silhouettes = v != 0; }},
     {"cubes.silhouette_min_turn",

@@ -377,16 +377,18 @@ void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
   for (uint32_t i = 0; i < cubes.Size(); ++i) {
     const CubeId id(i);
     const auto& v = cubes.geometry(id).v;
-    cs.push_back({{"kind", CubeKindName(cubes.kind(id))},
-                  {"vertices", PointsJson({v.begin(), v.begin() + 7})},
-                  {"hidden_vertex", PointJson(v[7])},
-                  {"parts", CubePartsJson(cubes, id)},
-                  {"parallelity", Round2(cubes.parallelity(id))},
-                  {"ratio", Round2(cubes.ratio(id))},
-                  {"valid", cubes.valid(id)},
-                  {"sig", cubes.sig(id)},
-                  {"masked_by", IdOrNullJson(cubes.masked_by(id))},
-                  {"claimed_by_cylinder", IdOrNullJson(CylinderId(cubes.claimed_by(id)))}});
+    nlohmann::json c = {{"kind", CubeKindName(cubes.kind(id))},
+                        {"vertices", PointsJson({v.begin(), v.begin() + 7})},
+                        {"hidden_vertex", PointJson(v[7])},
+                        {"parts", CubePartsJson(cubes, id)},
+                        {"parallelity", Round2(cubes.parallelity(id))},
+                        {"ratio", Round2(cubes.ratio(id))},
+                        {"valid", cubes.valid(id)},
+                        {"sig", cubes.sig(id)},
+                        {"masked_by", IdOrNullJson(cubes.masked_by(id))},
+                        {"claimed_by_cylinder", IdOrNullJson(CylinderId(cubes.claimed_by(id)))}};
+    if (cubes.edge_step(id) >= 0) c["edge_step"] = Round2(cubes.edge_step(id));
+    cs.push_back(std::move(c));
   }
   gestalts["closures"] = std::move(cl);
   gestalts["rectangles"] = std::move(rs);

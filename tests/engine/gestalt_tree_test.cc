@@ -189,6 +189,52 @@ TEST(GestaltTree, TwoFacesGiveAFlapAndNoThreeFaceCube) {
   }
 }
 
+// The same two faces as thin dark lines painted on a flat floor (a tiled floor's grout): the
+// lines make the flap, but no cuboid's faces end in lines, only in steps of brightness
+// (CubeOptions::min_edge_step). The filled faces keep their two-face cube.
+TEST(GestaltTree, PaintedLinesGiveNoTwoFaceCube) {
+  const Vec2 c{320, 160}, down{0, 150}, left{-120, -20}, right{110, -25};
+  const auto run = [&](const cv::Mat& img, double min_edge_step) {
+    LowLevelFrame frame;
+    RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, frame);
+    GestaltOptions o;
+    o.cubes.min_edge_step = min_edge_step;
+    GestaltTree tree;
+    tree.Prepare(frame.lines(), frame.segments(), frame.summary(), o, nullptr, frame.edge_map());
+    tree.Run(Budget::Cycles(kManyCycles));
+    int two_faces = 0;
+    for (uint32_t i = 0; i < tree.cubes().Size(); ++i) {
+      const CubeId id(i);
+      if (tree.cubes().kind(id) != CubeKind::kTwoFaces) continue;
+      if (min_edge_step > 0) {
+        EXPECT_GE(tree.cubes().edge_step(id), 0);  // measured
+      }
+      two_faces += tree.cubes().masked(id) ? 0 : 1;
+    }
+    return std::pair{tree.flaps().Size(), two_faces};
+  };
+  cv::Mat painted = FlatImage({640, 480}, 170);
+  for (const auto& [a, b] : std::vector<std::pair<Vec2, Vec2>>{{c, c + down},
+                                                               {c, c + left},
+                                                               {c + down, c + down + left},
+                                                               {c + left, c + left + down},
+                                                               {c, c + right},
+                                                               {c + down, c + down + right},
+                                                               {c + right, c + right + down}}) {
+    cv::line(painted, P(a), P(b), cv::Scalar(90), 3, cv::LINE_AA);
+  }
+  cv::GaussianBlur(painted, painted, cv::Size(0, 0), 0.7);
+  AddGaussianNoise(painted, 2.0, 5);
+  const auto [painted_flaps, painted_cubes] = run(painted, CubeOptions{}.min_edge_step);
+  EXPECT_GE(painted_flaps, 1u);
+  EXPECT_EQ(painted_cubes, 0);
+  EXPECT_GE(run(painted, 0).second, 1);  // without the test
+  cv::Mat filled = FlatImage({640, 480}, 40);
+  DrawFace(filled, c, down, left, 150);
+  DrawFace(filled, c, down, right, 90);
+  EXPECT_GE(run(filled, CubeOptions{}.min_edge_step).second, 1);
+}
+
 // Way 5: a box of one colour shows no inner edges, only its hexagonal silhouette.
 TEST(GestaltTree, UniformlyColouredCubeGivesASilhouetteCube) {
   cv::Mat img = FlatImage({640, 480}, 40);
