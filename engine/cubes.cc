@@ -225,7 +225,7 @@ bool CubeFormer::Measure(const CubeOptions& o, CubeGeometry& geo, double& parall
   return centre_inside && parallelity <= o.max_parallelity && ratio <= o.max_ratio;
 }
 
-double CubeFormer::EdgeStep(Vec2 a, Vec2 b) const {
+double CubeFormer::EdgeStep(Vec2 a, Vec2 b, double* contrast) const {
   const EdgeMapView& g = gradient_;
   const double len = Distance(a, b);
   if (g.gx == nullptr || g.gy == nullptr || len < 1) return -1;
@@ -258,16 +258,18 @@ double CubeFormer::EdgeStep(Vec2 a, Vec2 b) const {
     sum += v;
     magnitude += std::abs(v);
   }
+  if (contrast != nullptr) *contrast = magnitude / used;
   return magnitude > 0 ? std::abs(sum) / magnitude : -1;
 }
 
 double CubeFormer::FlapEdgeStep(const FlapGeometry& geo) const {
   double weighted = 0, length = 0;
   const auto add = [&](Vec2 p, Vec2 q) {
-    const double s = EdgeStep(p, q);
+    double contrast = 0;
+    const double s = EdgeStep(p, q, &contrast);
     if (s < 0) return;
-    weighted += s * Distance(p, q);
-    length += Distance(p, q);
+    weighted += s * contrast * Distance(p, q);
+    length += contrast * Distance(p, q);
   };
   add(geo.inner[0], geo.inner[1]);  // the fold
   for (int r = 0; r < 2; ++r) {

@@ -124,11 +124,12 @@ struct CubeOptions {
   // floor's grout or a plank floor's joints draw as flaps just as well. EdgeStep (across each
   // of the flap's seven edges, the gradient along the normal averaged over the edge's middle,
   // summed over the offsets within kEdgeStepReachPx, over the sum of its magnitudes: 1 for a
-  // step, 0 for a thin line of either polarity) averaged over the edges by length must reach
-  // this, or the two-face cube is kept invalid (masked). The true two-face cubes read 0.65 or
-  // more on the three synthetic sets and 0.47-0.70 on the HOPE photos (print beside the
-  // edges), clutter's false ones on tiled floors from 0.05; 0.4 keeps every true one measured
-  // (docs/RESULTS.md, "Edge steps"). 0: off.
+  // step, 0 for a thin line of either polarity), averaged over the edges weighted by length
+  // times contrast (the magnitudes' sum: an edge with no profile, a side that runs across a
+  // plain face, says nothing), must reach this, or the two-face cube is kept invalid (masked).
+  // The reported true two-face cubes read 0.52 or more on the three synthetic sets and 0.46 or
+  // more on the HOPE photos (print beside the edges); 0.4 keeps them (docs/RESULTS.md, "Edge
+  // steps"). 0: off.
   double min_edge_step = 0.4;
   // Across classes (ClaimByCylinders): a cube of the weakest evidence (two faces, a
   // silhouette) whose box overlaps an unmasked cylinder's by this IoU or more is that
@@ -268,9 +269,10 @@ class CubeFormer {
   bool Duplicate(const CubeGeometry& geo, CubeKind kind) const;
   double EdgeSupport(Vec2 a, Vec2 b) const;
   // How step-like the brightness across segment a-b is (CubeOptions::min_edge_step), -1
-  // without a gradient or inside kEdgeStepReachPx of the border all along; FlapEdgeStep: over
-  // the flap's seven edges, weighted by length.
-  double EdgeStep(Vec2 a, Vec2 b) const;
+  // without a gradient or inside kEdgeStepReachPx of the border all along; `contrast`: the
+  // profile's summed magnitudes per sample. FlapEdgeStep: over the flap's seven edges,
+  // weighted by length times contrast.
+  double EdgeStep(Vec2 a, Vec2 b, double* contrast = nullptr) const;
   double FlapEdgeStep(const FlapGeometry& geo) const;
   CubeOptions options_;
   const uint8_t* edges_ = nullptr;
