@@ -643,6 +643,7 @@ TEST(EllipseVerdicts, TwoCapCylinderConfirmsItsArcCap) {
     f.tree.Run(Budget::Cycles(kManyCycles));
     const EllipseStore& es = f.low_level.ellipses();
     EXPECT_GE(es.Size(), 2u);
+    if (es.Size() < 2) return Judged{};
     EXPECT_FALSE(es.cap_only(EllipseId(0)));
     EXPECT_TRUE(es.cap_only(EllipseId(1)));
     EXPECT_LT(Distance(Vec2{es.ellipse(EllipseId(1)).cx, es.ellipse(EllipseId(1)).cy},
