@@ -387,6 +387,40 @@ void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edge
   height_ = height;
   store_.Clear();
   tried_.Clear();
+  // Room for NearMap() at the first frame of this size, as for the tree's own edge map.
+  const std::size_t pixels =
+      static_cast<std::size_t>(std::max(0, width)) * static_cast<std::size_t>(std::max(0, height));
+  near_.reserve(pixels);
+  near_rows_.reserve(pixels);
+  near_ready_ = false;
+}
+
+const uint8_t* CylinderFormer::NearMap() {
+  if (near_ready_) return near_.data();
+  const std::size_t w = static_cast<std::size_t>(std::max(0, width_));
+  const std::size_t h = static_cast<std::size_t>(std::max(0, height_));
+  near_rows_.resize(w * h);
+  near_.resize(w * h);
+  // Separable: the 3 x 3 maximum is the vertical maximum of the horizontal one.
+  for (std::size_t y = 0; y < h; ++y) {
+    const uint8_t* in = edges_ + y * w;
+    uint8_t* out = near_rows_.data() + y * w;
+    for (std::size_t x = 0; x < w; ++x) {
+      uint8_t v = in[x] != 0 ? 1 : 0;
+      if (x > 0 && in[x - 1] != 0) v = 1;
+      if (x + 1 < w && in[x + 1] != 0) v = 1;
+      out[x] = v;
+    }
+  }
+  for (std::size_t y = 0; y < h; ++y) {
+    const uint8_t* mid = near_rows_.data() + y * w;
+    const uint8_t* up = y > 0 ? mid - w : mid;
+    const uint8_t* down = y + 1 < h ? mid + w : mid;
+    uint8_t* out = near_.data() + y * w;
+    for (std::size_t x = 0; x < w; ++x) out[x] = static_cast<uint8_t>(up[x] | mid[x] | down[x]);
+  }
+  near_ready_ = true;
+  return near_.data();
 }
 
 void CylinderFormer::Reserve(uint32_t cylinders, uint32_t keys, uint32_t rim_arcs) {
@@ -598,6 +632,8 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
   const double step = std::max(1.0, longest / kFarRimSteps);
   Ellipse far = cap;
   double support = -1;
+  const uint8_t* near = NearMap();
+  const std::size_t row = static_cast<std::size_t>(width_);
   std::array<Vec2, kFarRimPoints> half;  // the rim's half facing `dir`, about its centre
   for (const double scale : kFarRimScales) {
     Ellipse c = cap;
@@ -624,7 +660,9 @@ void CylinderFormer::TryOneCap(const LineGrouper& g, EJunctionId a, EJunctionId 
           continue;
         }
         ++inside;
-        hit += EdgeNear(edges_, width_, height_, p) ? 1 : 0;
+        // EdgeNear(edges_, width_, height_, p), p being inside the image.
+        hit += near[static_cast<std::size_t>(RoundToPixel(p.y)) * row +
+                    static_cast<std::size_t>(RoundToPixel(p.x))];
       }
       if (inside < kMinFarRimInside * m) continue;
       const double sup = static_cast<double>(hit) / inside;

@@ -298,6 +298,11 @@ class CylinderFormer {
                   Vec2 axis_b, double a_a, double a_b) const;
   bool Known(uint32_t e0, uint32_t e1, uint32_t s0, uint32_t s1, Vec2 far) const;
   void Mask();
+  // The edge map dilated by the 3 x 3 window of EdgeNear (clipped at the border the same way),
+  // so that EdgeNear(edges_, w, h, p) is near[RoundToPixel(p.y) * w + RoundToPixel(p.x)] for p
+  // inside the image: built at the first use in a frame (way 2's far-rim search reads it some
+  // 10^5 times per try).
+  const uint8_t* NearMap();
 
   CylinderOptions options_;
   const uint8_t* edges_ = nullptr;
@@ -307,6 +312,9 @@ class CylinderFormer {
   std::vector<uint32_t> order_;
   FlatHashMap64 tried_;             // way 2: pairs of E-junctions and chain ends tried
   std::vector<uint32_t> rim_arcs_;  // way 4: the arcs that may be rims
+  std::vector<uint8_t> near_;       // NearMap(), valid when near_ready_
+  std::vector<uint8_t> near_rows_;  // scratch: the horizontal pass
+  bool near_ready_ = false;
 };
 
 }  // namespace gestalt
