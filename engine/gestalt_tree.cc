@@ -1,6 +1,7 @@
 #include "engine/gestalt_tree.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace gestalt {
@@ -136,16 +137,25 @@ const LineGroupingSummary& GestaltTree::Run(const Budget& budget, const GestaltO
   for (uint32_t k = 0; k < cylinders.Size(); ++k) {
     cylinders.set_claimed_by_cube(CylinderId(k), CylinderId::kInvalid);
   }
+  Budget loop_budget = budget;
   if (!silhouettes_done_) {
     // Ways 3 and 4 of cylinders need the ellipses and arcs alone: formed before the first
-    // growth step.
+    // growth step. Their time is the budget's too (1-3 ms on textured clutter frames, with
+    // hundreds of cap candidates and arcs): the loop gets what is left.
+    const auto start = std::chrono::steady_clock::now();
     silhouettes_done_ = true;
     cylinders_.OnEllipses(grouper_, arcs_, new_cylinders_);
     if (observer) {
       for (const CylinderId id : new_cylinders_) observer({GestaltType::kCylinder, id.value});
     }
+    if (loop_budget.ms >= 0) {
+      const double spent =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
+      loop_budget.ms = std::max(0.0, loop_budget.ms - spent);
+    }
   }
-  const LineGroupingSummary& s = grouper_.Run(budget, chain);
+  const LineGroupingSummary& s = grouper_.Run(loop_budget, chain);
   // Line-ownership masking of the closures found so far (reference 5).
   closures_.mutable_closures().Mask(grouper_.lines().Size());
   // Across classes: the weakest cubes on a cylinder's place are that cylinder, and a cylinder

@@ -147,8 +147,10 @@ class GestaltTree {
     Prepare(frame.lines(), frame.segments(), frame.summary(), options, &frame.ellipses(),
             frame.edge_map(), &frame.arcs());
   }
-  // Grows until the budget is spent or nothing can grow; cycles count across calls. The
-  // observer sees every new hypothesis of every type (GestaltEvent).
+  // Grows until the budget is spent or nothing can grow; cycles count across calls. A time
+  // budget covers the cylinders formed from the ellipses before the first growth step (at the
+  // first call) as well as the loop. The observer sees every new hypothesis of every type
+  // (GestaltEvent).
   const LineGroupingSummary& Run(const Budget& budget, const GestaltObserver& observer = {});
 
   const LineGrouper& grouper() const { return grouper_; }
