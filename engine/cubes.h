@@ -178,7 +178,8 @@ class CubeStore {
   float ratio(CubeId c) const { return ratio_[c.value]; }
   float sig(CubeId c) const { return sig_[c.value]; }
   float edge_step(CubeId c) const { return edge_step_[c.value]; }
-  // Passed the geometry tests (8.3); invalid cubes are kept but masked.
+  // Passed the geometry tests (8.3; a two-face cube: the edge step, CubeOptions::min_edge_step);
+  // invalid cubes are kept but masked.
   bool valid(CubeId c) const { return valid_[c.value] != 0; }
   CubeId masked_by(CubeId c) const { return CubeId(masked_by_[c.value]); }
   bool masked(CubeId c) const {

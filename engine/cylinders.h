@@ -300,8 +300,8 @@ class CylinderFormer {
   void Mask();
   // The edge map dilated by the 3 x 3 window of EdgeNear (clipped at the border the same way),
   // so that EdgeNear(edges_, w, h, p) is near[RoundToPixel(p.y) * w + RoundToPixel(p.x)] for p
-  // inside the image: built at the first use in a frame (way 2's far-rim search reads it some
-  // 10^5 times per try).
+  // inside the image: built at the first use in a frame (way 2's far-rim search tests up to
+  // 3 scales x 49 positions x 192 rim samples per try, 9 pixels each before).
   const uint8_t* NearMap();
 
   CylinderOptions options_;

@@ -57,7 +57,9 @@ struct EllipseVerdictOptions {
   // ... by two-cap cylinders too (either cap), the arcs' candidates only: two rims joined by
   // sides are stronger evidence than one, but a strip over a box's front face is joined to its
   // bottom edge by the same sides, and only the one-cap cylinders' body-shading test tells a
-  // strip's body apart (a strip or a flat ellipse stays the one-cap cylinders' to confirm). On
+  // strip's body apart (a strip, or a reported ellipse too flat for min_axis_ratio, stays the
+  // one-cap cylinders' to confirm; an arcs' candidate is confirmed on its support alone, as
+  // under a one-cap cylinder). On
   // the synthetic sets most are the caps of lying cylinders; docs/RESULTS.md, "Ellipses
   // confirmed by cylinders".
   bool two_cap_caps = true;

@@ -644,6 +644,9 @@ TEST(EllipseVerdicts, TwoCapCylinderConfirmsItsArcCap) {
     const EllipseStore& es = f.low_level.ellipses();
     EXPECT_GE(es.Size(), 2u);
     if (es.Size() < 2) return Judged{};
+    // Neither masked, so that store ids 0 and 1 are the grouper's (and the verdicts') 0 and 1.
+    EXPECT_FALSE(es.masked_by(EllipseId(0)).valid());
+    EXPECT_FALSE(es.masked_by(EllipseId(1)).valid());
     EXPECT_FALSE(es.cap_only(EllipseId(0)));
     EXPECT_TRUE(es.cap_only(EllipseId(1)));
     EXPECT_LT(Distance(Vec2{es.ellipse(EllipseId(1)).cx, es.ellipse(EllipseId(1)).cy},
