@@ -246,8 +246,8 @@ double CubeFormer::EdgeStep(Vec2 a, Vec2 b, double* contrast) const {
     for (int k = -kReach; k <= kReach; ++k) {
       const Vec2 q = p + n * k;
       const std::size_t at =
-          static_cast<std::size_t>(std::lround(q.y)) * static_cast<std::size_t>(g.width) +
-          static_cast<std::size_t>(std::lround(q.x));
+          static_cast<std::size_t>(RoundToPixel(q.y)) * static_cast<std::size_t>(g.width) +
+          static_cast<std::size_t>(RoundToPixel(q.x));
       profile[static_cast<std::size_t>(k + kReach)] += g.gx[at] * n.x + g.gy[at] * n.y;
     }
     ++used;

@@ -391,7 +391,6 @@ void CylinderFormer::Prepare(const CylinderOptions& options, const uint8_t* edge
   const std::size_t pixels =
       static_cast<std::size_t>(std::max(0, width)) * static_cast<std::size_t>(std::max(0, height));
   near_.reserve(pixels);
-  near_rows_.reserve(pixels);
   near_ready_ = false;
 }
 
@@ -399,25 +398,23 @@ const uint8_t* CylinderFormer::NearMap() {
   if (near_ready_) return near_.data();
   const std::size_t w = static_cast<std::size_t>(std::max(0, width_));
   const std::size_t h = static_cast<std::size_t>(std::max(0, height_));
-  near_rows_.resize(w * h);
   near_.resize(w * h);
-  // Separable: the 3 x 3 maximum is the vertical maximum of the horizontal one.
+  // Separable: the vertical 3-maximum of the edge map, then the horizontal one in place
+  // (carrying the left neighbour's value from before its own update).
   for (std::size_t y = 0; y < h; ++y) {
-    const uint8_t* in = edges_ + y * w;
-    uint8_t* out = near_rows_.data() + y * w;
-    for (std::size_t x = 0; x < w; ++x) {
-      uint8_t v = in[x] != 0 ? 1 : 0;
-      if (x > 0 && in[x - 1] != 0) v = 1;
-      if (x + 1 < w && in[x + 1] != 0) v = 1;
-      out[x] = v;
-    }
-  }
-  for (std::size_t y = 0; y < h; ++y) {
-    const uint8_t* mid = near_rows_.data() + y * w;
+    const uint8_t* mid = edges_ + y * w;
     const uint8_t* up = y > 0 ? mid - w : mid;
     const uint8_t* down = y + 1 < h ? mid + w : mid;
     uint8_t* out = near_.data() + y * w;
-    for (std::size_t x = 0; x < w; ++x) out[x] = static_cast<uint8_t>(up[x] | mid[x] | down[x]);
+    for (std::size_t x = 0; x < w; ++x) {
+      out[x] = (up[x] | mid[x] | down[x]) != 0 ? 1 : 0;
+    }
+    uint8_t left = 0;
+    for (std::size_t x = 0; x < w; ++x) {
+      const uint8_t here = out[x];
+      out[x] = static_cast<uint8_t>(left | here | (x + 1 < w ? out[x + 1] : 0));
+      left = here;
+    }
   }
   near_ready_ = true;
   return near_.data();

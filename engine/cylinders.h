@@ -313,7 +313,6 @@ class CylinderFormer {
   FlatHashMap64 tried_;             // way 2: pairs of E-junctions and chain ends tried
   std::vector<uint32_t> rim_arcs_;  // way 4: the arcs that may be rims
   std::vector<uint8_t> near_;       // NearMap(), valid when near_ready_
-  std::vector<uint8_t> near_rows_;  // scratch: the horizontal pass
   bool near_ready_ = false;
 };
 

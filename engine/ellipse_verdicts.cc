@@ -237,10 +237,6 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
   Polygon ep;
   for (const uint32_t k : out.order) {
     const CylinderId c(k);
-    const uint32_t cap0 = cylinders.ellipse(c, 0);
-    for (int cap = 0; cap < 2; ++cap) {
-      if (const uint32_t e = cylinders.ellipse(c, cap); e < n) out.held[e] = 1;
-    }
     const auto confirmable = [&](uint32_t e) {
       if (g.ellipse_strip(e)) return o.strip_caps;
       if (out.verdict[e] == EllipseVerdict::kFlat) {
@@ -249,22 +245,23 @@ void JudgeEllipses(const LineGrouper& g, const CylinderStore& cylinders,
       }
       return store != nullptr && store->support(g.ellipse_id(e)) >= o.min_arc_cap_support;
     };
-    if (cylinders.kind(c) == CylinderKind::kOneCap && cap0 < n &&
-        (out.verdict[cap0] == EllipseVerdict::kCandidate ||
-         out.verdict[cap0] == EllipseVerdict::kFlat) &&
-        confirmable(cap0)) {
-      out.verdict[cap0] = EllipseVerdict::kConfirmedCap;
-      out.by[cap0] = c;
-    }
-    if (o.two_cap_caps && cylinders.kind(c) == CylinderKind::kTwoCaps) {
-      // Either cap, the arcs' candidates only (a strip's body needs the one-cap test).
-      for (int cap = 0; cap < 2; ++cap) {
-        const uint32_t e = cylinders.ellipse(c, cap);
-        if (e < n && out.verdict[e] == EllipseVerdict::kCandidate && !g.ellipse_strip(e) &&
-            confirmable(e)) {
-          out.verdict[e] = EllipseVerdict::kConfirmedCap;
-          out.by[e] = c;
-        }
+    const CylinderKind kind = cylinders.kind(c);
+    for (int cap = 0; cap < 2; ++cap) {
+      const uint32_t e = cylinders.ellipse(c, cap);
+      if (e >= n) continue;
+      out.held[e] = 1;
+      // A one-cap cylinder asks about its cap's candidate or flat ellipse; a two-cap one
+      // (two_cap_caps) about the arcs' candidates at either end (a strip's body needs the
+      // one-cap test).
+      const EllipseVerdict v = out.verdict[e];
+      const bool asked =
+          kind == CylinderKind::kOneCap
+              ? cap == 0 && (v == EllipseVerdict::kCandidate || v == EllipseVerdict::kFlat)
+              : kind == CylinderKind::kTwoCaps && o.two_cap_caps &&
+                    v == EllipseVerdict::kCandidate && !g.ellipse_strip(e);
+      if (asked && confirmable(e)) {
+        out.verdict[e] = EllipseVerdict::kConfirmedCap;
+        out.by[e] = c;
       }
     }
     if (!o.silhouettes) continue;

@@ -502,15 +502,13 @@ void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts,
   // stage_ellipses[i], or cap_ellipses[i - stage_ellipses.size()].
   nlohmann::json stage = nlohmann::json::array();
   nlohmann::json caps = nlohmann::json::array();
-  std::vector<const Ellipse*> registered;
-  std::vector<float> support;  // of each registered ellipse: its edgels' share of the rim
+  std::vector<EllipseId> registered;
   const EllipseStore& es = low_level.ellipses();
   for (uint32_t i = 0; i < es.Size(); ++i) {
     const EllipseId id(i);
     if (es.masked_by(id).valid()) continue;
     (es.cap_only(id) ? caps : stage).push_back(EllipseJson(es.ellipse(id)));
-    registered.push_back(&es.ellipse(id));
-    support.push_back(es.support(id));
+    registered.push_back(id);
   }
   // gestalts.ellipses: what the frame reports after the cylinders' verdicts (the stage's
   // ellipses without their silhouettes, then the confirmed caps), with their ids.
@@ -523,7 +521,7 @@ void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts,
         judged ? verdicts->verdict[e]
                : (e < stage.size() ? EllipseVerdict::kReported : EllipseVerdict::kCandidate);
     if (IsReported(v)) {
-      ellipses.push_back(EllipseJson(*registered[e]));
+      ellipses.push_back(EllipseJson(es.ellipse(registered[e])));
       ids.push_back(e);
     }
     // What the stage alone would say: its ellipses reported, the cap candidates not.
@@ -535,7 +533,7 @@ void AddCurvesJson(const LowLevelFrame& low_level, nlohmann::json& gestalts,
                                {"cylinder", IdOrNullJson(verdicts->by[e])}};
       if (v == EllipseVerdict::kShaded) change["interior_shading"] = Round2(verdicts->shading[e]);
       if (v == EllipseVerdict::kDuplicate) change["duplicate_of"] = verdicts->duplicate_of[e];
-      if (v == EllipseVerdict::kConfirmedCap) change["support"] = Round2(support[e]);
+      if (v == EllipseVerdict::kConfirmedCap) change["support"] = Round2(es.support(registered[e]));
       changes.push_back(std::move(change));
     }
   }
