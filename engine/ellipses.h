@@ -136,12 +136,14 @@ struct EllipseOptions {
   float duplicate_fraction = 0.15f;
 };
 
-// Read access to the frame's edge map: edge pixels and their gradient.
+// Read access to the frame's edge map: edge pixels, their gradient, and the grey image they
+// came from (null where a caller has none: what reads it then does without).
 struct EdgeMapView {
   int width = 0, height = 0;
   const uint8_t* state = nullptr;  // kernels/edges.h: == kEdgePixelState for an edge pixel
   const int16_t* gx = nullptr;
   const int16_t* gy = nullptr;
+  const uint8_t* gray = nullptr;  // row-major, width x height
 };
 
 class EllipseStore {

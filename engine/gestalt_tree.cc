@@ -10,7 +10,7 @@ void GestaltTree::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
                           const LowLevelSummary& low_level, const GestaltOptions& options,
                           const EllipseStore* ellipses, const EdgeMapView& gradient,
                           const ArcStore* arcs) {
-  grouper_.Prepare(lines, segments, low_level, options.lines, ellipses);
+  grouper_.Prepare(lines, segments, low_level, options.lines, ellipses, &gradient);
   arcs_ = arcs;
   closures_.Prepare(options.closures);
   rectangles_.Prepare(low_level.width, low_level.height, options.rectangles);

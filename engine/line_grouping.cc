@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "kernels/edges.h"
 #include "kernels/lines.h"
 
 namespace gestalt {
@@ -18,6 +19,18 @@ constexpr double kMinAngle = 0.0015625;
 // Integer direction resolution of search lines: directions are scaled to this many units
 // before Bresenham, so a search line follows its float direction to 1/1024 rad.
 constexpr double kDirectionScale = 1024.0;
+// Side greys (reference 3, side colours): kSideSamples samples over the middle half of the
+// line; from each, a walk along the normal from kSideStartPx out (past the 5 x 5 gradient's
+// blur of the edge itself) to the first edge pixel, at most kSideReachPx, and the grey at the
+// walk's midpoint. The reference walks up to the line's length; 8 px keeps the cost at most
+// 16 x 2 x 7 reads per line and the grey that of the region next to the line.
+constexpr int kSideSamples = 16;
+constexpr int kSideStartPx = 2;
+constexpr int kSideReachPx = 8;
+// f_col on grey levels: the chance that a uniformly random grey lies within col of a given
+// one, 2 col / 256, col at least one grey level (the reference: (4/3) pi col^3 / 256^3 for
+// RGB colours, col at least sqrt(3), a difference of 1 in each channel).
+constexpr double kGreyLevels = 256.0;
 
 double Cross(double ax, double ay, double bx, double by) { return ax * by - ay * bx; }
 
@@ -47,6 +60,8 @@ Status LineGroupingOptions::Validate() const {
     return InvalidArgument("min_apex_angle must be in (0, collinear_angle)");
   if (!(min_apex_gap_px >= 0) || !(max_apex_gap >= 0))
     return InvalidArgument("min_apex_gap_px and max_apex_gap must be >= 0");
+  if (!(min_grey_factor >= 0 && min_grey_factor <= 1))
+    return InvalidArgument("min_grey_factor must be in [0, 1]");
   return Status::Ok();
 }
 
@@ -64,8 +79,9 @@ const char* StopReasonName(StopReason r) {
 
 void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
                           const LowLevelSummary& low_level, const LineGroupingOptions& options,
-                          const EllipseStore* ellipses) {
+                          const EllipseStore* ellipses, const EdgeMapView* image) {
   options_ = options;
+  image_ = image != nullptr ? *image : EdgeMapView{};
   segments_ = &segments;
   width_ = low_level.width;
   height_ = low_level.height;
@@ -88,6 +104,9 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
     lines_.SetGeometry(c, lines.x1(id), lines.y1(id), lines.x2(id), lines.y2(id));
     lines_.set_significance(c, lines.significance(id));
   }
+  side_grey_.reserve(2 * (3 * static_cast<std::size_t>(n) + 16));
+  side_grey_.assign(2 * static_cast<std::size_t>(n), -1.0f);
+  for (uint32_t i = 0; i < n; ++i) MeasureSides(i);
   original_.resize(n);
   std::iota(original_.begin(), original_.end(), 0u);
   next_piece_.assign(n, kNone);
@@ -221,6 +240,7 @@ void LineGrouper::Reserve(const LineGroupingCapacity& c) {
   const std::size_t pieces = std::max<std::size_t>(c.line_pieces, n);
   // The reservations Prepare() makes for a frame of n lines, so that they find room.
   lines_.Reserve(std::max(3 * n + 16, pieces));
+  side_grey_.reserve(2 * std::max(3 * n + 16, pieces));
   original_.reserve(pieces);
   next_piece_.reserve(pieces);
   rank_.reserve(n);
@@ -631,7 +651,13 @@ bool LineGrouper::CreateCollinearity(uint32_t i, int ei, uint32_t j, int ej, boo
   const double n = 2.0 * lines_.Size();
   const double f_prox = alpha * gap_cor * gap_cor / area_;
   const double f_ori = beta / kPi;
-  const double acc = Accidentalness(n * f_prox * f_ori);
+  // f_col: the closer of the two pairs of corresponding sides (4.4); lines running the same
+  // way have their LEFT sides on one side.
+  const Vec di = Dir(i), dj = Dir(j);
+  const std::size_t same = di.x * dj.x + di.y * dj.y >= 0 ? 0 : 1;
+  const double f_col = std::min(GreyFactor(side_grey_[2 * i], side_grey_[2 * j + same]),
+                                GreyFactor(side_grey_[2 * i + 1], side_grey_[2 * j + 1 - same]));
+  const double acc = Accidentalness(n * f_prox * f_ori * f_col);
   const double sig = std::max(-std::log(acc), kMinSig);
   const uint32_t ls[2] = {i, j};
   const uint8_t es[2] = {static_cast<uint8_t>(ei), static_cast<uint8_t>(ej)};
@@ -742,7 +768,11 @@ bool LineGrouper::CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform) {
   const int left_end = i_right ? ej : ei, right_end = i_right ? ei : ej;
   const double r = std::max(1.0, std::hypot(rx, ry));
   const double n = 2.0 * lines_.Size();
-  const double acc = Accidentalness(n * kPi * r * r / area_);
+  // f_col: the arms' inner sides (4.4), the sides facing the other arm.
+  const double f_col =
+      GreyFactor(side_grey_[2 * i + static_cast<std::size_t>(SideTowards(i, ei, j, ej))],
+                 side_grey_[2 * j + static_cast<std::size_t>(SideTowards(j, ej, i, ei))]);
+  const double acc = Accidentalness(n * kPi * r * r / area_ * f_col);
   const double sig = std::max(-std::log(acc), kMinSig);
   const uint32_t ls[2] = {left, right};
   const uint8_t es[2] = {static_cast<uint8_t>(left_end), static_cast<uint8_t>(right_end)};
@@ -890,6 +920,66 @@ void LineGrouper::Refit(uint32_t line) {
   const FittedLine f =
       FitLineTls(segments_->x().subspan(first, n), segments_->y().subspan(first, n));
   lines_.SetGeometry(id, f.x1, f.y1, f.x2, f.y2);
+  MeasureSides(line);
+}
+
+void LineGrouper::MeasureSides(uint32_t line) {
+  if (side_grey_.size() < 2 * (static_cast<std::size_t>(line) + 1)) {
+    side_grey_.resize(2 * (static_cast<std::size_t>(line) + 1), -1.0f);
+  }
+  float* out = side_grey_.data() + 2 * static_cast<std::size_t>(line);
+  out[0] = out[1] = -1.0f;
+  if (!options_.grey_factor || image_.gray == nullptr || image_.state == nullptr) return;
+  const Vec p0 = Point(line, 0), d = Dir(line);
+  const double len = lines_.length(LineId(line));
+  const auto pixel = [&](double x, double y, long& px, long& py) {
+    px = std::lround(x);
+    py = std::lround(y);
+    return px >= 0 && py >= 0 && px < image_.width && py < image_.height;
+  };
+  for (int side = 0; side < 2; ++side) {
+    // LEFT is (-dy, dx), the reference's NormalAntiClockwise (4.4).
+    const double nx = side == 0 ? -d.y : d.y, ny = side == 0 ? d.x : -d.x;
+    double sum = 0;
+    int count = 0;
+    for (int k = 0; k < kSideSamples; ++k) {
+      const double t = len * (0.25 + 0.5 * (k + 0.5) / kSideSamples);
+      const double sx = p0.x + t * d.x, sy = p0.y + t * d.y;
+      int stop = kSideReachPx;
+      for (int o = kSideStartPx; o <= kSideReachPx; ++o) {
+        long px, py;
+        if (!pixel(sx + o * nx, sy + o * ny, px, py)) {
+          stop = o - 1;
+          break;
+        }
+        if (image_.state[static_cast<std::size_t>(py) * static_cast<std::size_t>(image_.width) +
+                         static_cast<std::size_t>(px)] == kEdgePixelState) {
+          stop = o;
+          break;
+        }
+      }
+      if (stop < kSideStartPx) continue;
+      const double mid = 0.5 * (kSideStartPx + stop);
+      long px, py;
+      if (!pixel(sx + mid * nx, sy + mid * ny, px, py)) continue;
+      sum += image_.gray[static_cast<std::size_t>(py) * static_cast<std::size_t>(image_.width) +
+                         static_cast<std::size_t>(px)];
+      ++count;
+    }
+    if (count > 0) out[side] = static_cast<float>(sum / count);
+  }
+}
+
+double LineGrouper::GreyFactor(float a, float b) const {
+  if (a < 0 || b < 0) return 1.0;
+  const double col = std::max(1.0, std::abs(static_cast<double>(a) - b));
+  return std::max(options_.min_grey_factor, std::min(1.0, 2.0 * col / kGreyLevels));
+}
+
+int LineGrouper::SideTowards(uint32_t i, int ei, uint32_t j, int ej) const {
+  const Vec p = Point(i, ei), d = Dir(i), q = Point(j, 1 - ej);
+  // cross(d, q - p) > 0: q lies along (-dy, dx), the LEFT side.
+  return Cross(d.x, d.y, q.x - p.x, q.y - p.y) > 0 ? 0 : 1;
 }
 
 }  // namespace gestalt

@@ -12,7 +12,10 @@
 // - normals are as long as their line (L2), tangents run to the image border (L0/L1);
 // - an L-junction must not lie more than LineGroupingOptions::max_behind_px behind either end
 //   (the reference's commented-out rule; quirk 2);
-// - no colour factor (f_col = 1): the low-level stage is grey;
+// - the colour factor of L-junctions and collinearities (4.4, quirk 10) on grey levels: the
+//   chance that two random grey levels lie within col of each other, 2 col / 256, where the
+//   reference takes the chance for two RGB colours; side greys are sampled as the reference
+//   samples side colours, but walk out at most kSideReachPx;
 // - lines are drawn by rank among the original lines; split pieces defer to their original,
 //   which owns the search lines (reference 3.4 step 5, quirk 11);
 // - ellipses (when given) register four search lines each (3.3) and take their share of the
@@ -73,6 +76,17 @@ struct LineGroupingOptions {
   double min_apex_angle = 0.05;
   double min_apex_gap_px = 4.0;
   double max_apex_gap = 0.2;
+  // The colour factor of L-junctions and collinearities (reference 4.4 f_col, quirk 10: the
+  // L1 build had it on), on the grey levels beside the lines: two arms that bound one region
+  // of one grey are less likely an accident. Needs the frame's grey image (Prepare's `image`);
+  // without one, or when off, f_col = 1.
+  bool grey_factor = true;
+  // Decision: f_col is at least this. The greys beside the lines of one scene are not
+  // uniformly random (one light, one palette), so the uniform model overstates how unlikely a
+  // small difference is; the floor caps the factor's effect at about 3x. Measured at 35000
+  // cycles (docs/RESULTS.md, "Colour factor"): without a floor, playground-seq's cubes fall
+  // from 346 to 340; 0.1-0.5 keep them and add 6-11 true cubes on clutter.
+  double min_grey_factor = 0.3;
   Status Validate() const;
 };
 
@@ -150,9 +164,11 @@ class LineGrouper {
   // `segments` (for refitting split pieces), which must outlive the grouper's use.
   // `ellipses` (optional): the frame's ellipses; the unmasked ones register their search
   // lines, in the store's rank order. It need not outlive Prepare().
+  // `image` (optional): the frame's edge map and grey image, for the colour factor
+  // (LineGroupingOptions::grey_factor); its buffers must outlive the grouper's use.
   void Prepare(const LineStore& lines, const EdgeSegmentStore& segments,
                const LowLevelSummary& low_level, const LineGroupingOptions& options,
-               const EllipseStore* ellipses = nullptr);
+               const EllipseStore* ellipses = nullptr, const EdgeMapView* image = nullptr);
 
   // Grows until the budget is spent or nothing can grow. Cycles count across calls.
   const LineGroupingSummary& Run(const Budget& budget, const JunctionObserver& observer = {});
@@ -223,6 +239,12 @@ class LineGrouper {
   void CreateApex(uint32_t i, int ei, uint32_t j, int ej);
   uint32_t Split(uint32_t piece, uint32_t edgel);
   void Refit(uint32_t line);
+  // The mean grey on each side of a line (reference 3: side colours), into side_grey_.
+  void MeasureSides(uint32_t line);
+  // f_col for two side greys (either < 0: unknown, 1).
+  double GreyFactor(float a, float b) const;
+  // The side of line i that line j's far end (away from end ej) lies on: 0 LEFT, 1 RIGHT.
+  int SideTowards(uint32_t i, int ei, uint32_t j, int ej) const;
   double Accidentalness(double x) const;  // 1 - exp(-x), clamped to [tiny, 1]
   void Inform(JunctionType t, uint32_t id);
 
@@ -233,6 +255,8 @@ class LineGrouper {
   double area_ = 1;
   double p_e_ = 0;
   LineStore lines_;
+  EdgeMapView image_;                 // the frame's, as given to Prepare() (gray may be null)
+  std::vector<float> side_grey_;      // per piece: mean grey on its LEFT, RIGHT side (-1: none)
   std::vector<uint32_t> original_;    // per piece: the original line
   std::vector<uint32_t> next_piece_;  // per piece: next piece along the chain, or kNone
   // Original lines, most significant first; the first active_ can still grow.

@@ -63,6 +63,7 @@ void LowLevelFrame::Prepare(int width, int height) {
   const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   edge_scratch_.Reserve(width, height);
   band_rows_.resize(static_cast<std::size_t>(BandCount()) * 2 * static_cast<std::size_t>(width));
+  gray_.resize(pixels);
   band_stats_.resize(static_cast<std::size_t>(BandCount()));
   segments_.Reserve(pixels);
   segments_.Clear();
@@ -92,6 +93,12 @@ void LowLevelFrame::GradientBand(ImageView<const uint8_t> gray, int band) {
   const std::size_t w = static_cast<std::size_t>(width_);
   std::span<int16_t> tmp(band_rows_.data() + static_cast<std::size_t>(band) * 2 * w, 2 * w);
   ComputeGradientRows(gray, rows, edge_scratch_, tmp);
+  // A copy of the band's rows: the Gestalt tree reads grey levels beside lines (the colour
+  // factor of junctions, engine/line_grouping.h) after the caller's image may be gone.
+  for (int y = rows.begin; y < rows.end; ++y) {
+    const uint8_t* src = gray.Row(y);
+    std::copy(src, src + w, gray_.data() + static_cast<std::size_t>(y) * w);
+  }
 }
 
 void LowLevelFrame::SuppressBand(const LowLevelOptions& options, int band) {
@@ -304,8 +311,12 @@ void LowLevelFrame::FindEllipses(const LowLevelOptions& options) {
 }
 
 EdgeMapView LowLevelFrame::edge_map() const {
-  return {width_, height_, edge_scratch_.state.data(), edge_scratch_.gx.data(),
-          edge_scratch_.gy.data()};
+  return {width_,
+          height_,
+          edge_scratch_.state.data(),
+          edge_scratch_.gx.data(),
+          edge_scratch_.gy.data(),
+          gray_.data()};
 }
 
 void RunLowLevelSerial(ImageView<const uint8_t> gray, const LowLevelOptions& options,

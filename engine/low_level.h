@@ -101,6 +101,7 @@ class LowLevelFrame {
   int height_ = 0;
   EdgeScratch edge_scratch_;
   std::vector<int16_t> band_rows_;       // per band: 2 x width temporaries
+  std::vector<uint8_t> gray_;            // the frame's grey image, copied band by band
   std::vector<MaximaStats> band_stats_;  // per band, pooled in band order
   EdgeSegmentStore segments_;
   std::vector<uint8_t> breaks_;  // per edgel: split marks (kernels/lines.h)

@@ -44,9 +44,11 @@ constexpr double kBarEndTolerancePx = 3.0;
 
 // A frame and its grouper; the grouper reads the frame's segments, so neither moves.
 struct Grouping {
+  // With the frame's grey image, as the Gestalt tree prepares it (the colour factor).
   explicit Grouping(const cv::Mat& gray, const LineGroupingOptions& options = {}) {
     RunLowLevelSerial(ViewOfMat(gray), LowLevelOptions{}, frame);
-    grouper.Prepare(frame.lines(), frame.segments(), frame.summary(), options);
+    const EdgeMapView image = frame.edge_map();
+    grouper.Prepare(frame.lines(), frame.segments(), frame.summary(), options, nullptr, &image);
   }
   Grouping(const Grouping&) = delete;
   Grouping& operator=(const Grouping&) = delete;
@@ -233,6 +235,45 @@ TEST(LineGrouper, AxisAlignedRectangleGivesAnLJunctionAtEachCorner) {
   ExpectLJunctionAtEveryCorner(image, corners);
 }
 
+// The colour factor (reference 4.4 f_col, on grey levels) reads the arms' inner sides: the
+// corner of a grey-120 square whose outer sides are a grey-200 and a grey-40 region (the
+// background is split along the diagonal through the corner). Inner sides alike give the
+// factor's floor; the outer sides would give 1.
+TEST(LineGrouper, ColourFactorReadsTheInnerSidesOfAnLJunction) {
+  cv::Mat image = FlatImage(cv::Size(320, 320), 40);
+  FillPolygon(image, {{0, 0}, {320, 0}, {320, 320}}, 200);  // above the diagonal y = x
+  FillPolygon(image, {{100, 100}, {260, 100}, {260, 260}, {100, 260}}, 120);
+  LineGroupingOptions off;
+  off.grey_factor = false;
+  Grouping g_on(image), g_off(image, off);
+  g_on.grouper.Run(Budget::Cycles(kManyCycles));
+  g_off.grouper.Run(Budget::Cycles(kManyCycles));
+  // Growth does not read acc: the same junctions, in the same order.
+  const LJunctionStore& on = g_on.grouper.l_junctions();
+  const LJunctionStore& o = g_off.grouper.l_junctions();
+  ASSERT_EQ(on.Size(), o.Size());
+  int corners = 0;
+  for (uint32_t k = 0; k < on.Size(); ++k) {
+    const LJunctionId id(k);
+    ASSERT_EQ(on.x(id), o.x(id));
+    EXPECT_LE(on.acc(id), o.acc(id));
+    if (std::hypot(on.x(id) - 100, on.y(id) - 100) > kCornerTolerancePx) continue;
+    // Both arms of the square's corner (one horizontal, one vertical).
+    const LineStore& lines = g_on.grouper.lines();
+    const auto axis_aligned = [&](int arm) {
+      const LineId l = on.line(id, arm);
+      return std::abs(lines.x2(l) - lines.x1(l)) < 1 || std::abs(lines.y2(l) - lines.y1(l)) < 1;
+    };
+    if (!axis_aligned(0) || !axis_aligned(1)) continue;
+    ++corners;
+    // acc = 1 - exp(-x f_col): the exponents' ratio is f_col.
+    const double x_on = -std::log1p(-static_cast<double>(on.acc(id)));
+    const double x_off = -std::log1p(-static_cast<double>(o.acc(id)));
+    EXPECT_NEAR(x_on / x_off, LineGroupingOptions{}.min_grey_factor, 0.01);
+  }
+  EXPECT_GE(corners, 1);
+}
+
 TEST(LineGrouper, RotatedRectangleGivesAnLJunctionAtEachCorner) {
   std::vector<Point> corners;
   const cv::Mat image = RotatedRectangle(corners);
@@ -382,7 +423,8 @@ TEST(LineGrouper, PrepareAgainStartsOver) {
   a.grouper.Run(Budget::Cycles(3000));
   const JunctionRecords first = JunctionRecordsOf(a.grouper);
   const auto first_lines = RecordsOf(a.grouper.lines());
-  a.grouper.Prepare(a.frame.lines(), a.frame.segments(), a.frame.summary(), {});
+  const EdgeMapView grey = a.frame.edge_map();
+  a.grouper.Prepare(a.frame.lines(), a.frame.segments(), a.frame.summary(), {}, nullptr, &grey);
   EXPECT_EQ(a.grouper.summary().cycles, 0);
   EXPECT_EQ(a.grouper.l_junctions().Size(), 0u);
   a.grouper.Run(Budget::Cycles(3000));

@@ -97,7 +97,9 @@ TEST(StreamProcessor, GroupingEqualsAGrouperRunByHand) {
     LowLevelFrame frame;
     RunLowLevelSerial(testing::ViewOfMat(image), LowLevelOptions{}, frame);
     LineGrouper grouper;
-    grouper.Prepare(frame.lines(), frame.segments(), frame.summary(), LineGroupingOptions{});
+    const EdgeMapView grey = frame.edge_map();  // as the Gestalt tree prepares its grouper
+    grouper.Prepare(frame.lines(), frame.segments(), frame.summary(), LineGroupingOptions{},
+                    nullptr, &grey);
     grouper.Run(Budget::Cycles(kCycles));
     EXPECT_EQ(streamed[i].lines, RecordsOf(grouper.lines()));
     EXPECT_EQ(streamed[i].junctions, JunctionRecordsOf(grouper));
