@@ -31,6 +31,7 @@ constexpr int kSideReachPx = 8;
 // one, 2 col / 256, col at least one grey level (the reference: (4/3) pi col^3 / 256^3 for
 // RGB colours, col at least sqrt(3), a difference of 1 in each channel).
 constexpr double kGreyLevels = 256.0;
+constexpr float kUnmeasured = -2.0f;  // side_grey_: not measured yet (-1: nothing to measure)
 
 double Cross(double ax, double ay, double bx, double by) { return ax * by - ay * bx; }
 
@@ -104,9 +105,9 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
     lines_.SetGeometry(c, lines.x1(id), lines.y1(id), lines.x2(id), lines.y2(id));
     lines_.set_significance(c, lines.significance(id));
   }
+  // Measured when a line first takes part in a junction: most lines of a short budget never do.
   side_grey_.reserve(2 * (3 * static_cast<std::size_t>(n) + 16));
-  side_grey_.assign(2 * static_cast<std::size_t>(n), -1.0f);
-  for (uint32_t i = 0; i < n; ++i) MeasureSides(i);
+  side_grey_.assign(2 * static_cast<std::size_t>(n), kUnmeasured);
   original_.resize(n);
   std::iota(original_.begin(), original_.end(), 0u);
   next_piece_.assign(n, kNone);
@@ -655,8 +656,9 @@ bool LineGrouper::CreateCollinearity(uint32_t i, int ei, uint32_t j, int ej, boo
   // way have their LEFT sides on one side.
   const Vec di = Dir(i), dj = Dir(j);
   const std::size_t same = di.x * dj.x + di.y * dj.y >= 0 ? 0 : 1;
-  const double f_col = std::min(GreyFactor(side_grey_[2 * i], side_grey_[2 * j + same]),
-                                GreyFactor(side_grey_[2 * i + 1], side_grey_[2 * j + 1 - same]));
+  const double f_col =
+      std::min(GreyFactor(SideGrey(i, 0), SideGrey(j, static_cast<int>(same))),
+               GreyFactor(SideGrey(i, 1), SideGrey(j, 1 - static_cast<int>(same))));
   const double acc = Accidentalness(n * f_prox * f_ori * f_col);
   const double sig = std::max(-std::log(acc), kMinSig);
   const uint32_t ls[2] = {i, j};
@@ -770,8 +772,7 @@ bool LineGrouper::CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform) {
   const double n = 2.0 * lines_.Size();
   // f_col: the arms' inner sides (4.4), the sides facing the other arm.
   const double f_col =
-      GreyFactor(side_grey_[2 * i + static_cast<std::size_t>(SideTowards(i, ei, j, ej))],
-                 side_grey_[2 * j + static_cast<std::size_t>(SideTowards(j, ej, i, ei))]);
+      GreyFactor(SideGrey(i, SideTowards(i, ei, j, ej)), SideGrey(j, SideTowards(j, ej, i, ei)));
   const double acc = Accidentalness(n * kPi * r * r / area_ * f_col);
   const double sig = std::max(-std::log(acc), kMinSig);
   const uint32_t ls[2] = {left, right};
@@ -920,21 +921,32 @@ void LineGrouper::Refit(uint32_t line) {
   const FittedLine f =
       FitLineTls(segments_->x().subspan(first, n), segments_->y().subspan(first, n));
   lines_.SetGeometry(id, f.x1, f.y1, f.x2, f.y2);
-  MeasureSides(line);
+  // New geometry, new sides (measured when next asked for).
+  if (side_grey_.size() < 2 * (static_cast<std::size_t>(line) + 1)) {
+    side_grey_.resize(2 * (static_cast<std::size_t>(line) + 1), kUnmeasured);
+  }
+  side_grey_[2 * static_cast<std::size_t>(line)] = kUnmeasured;
+  side_grey_[2 * static_cast<std::size_t>(line) + 1] = kUnmeasured;
+}
+
+float LineGrouper::SideGrey(uint32_t line, int side) {
+  const std::size_t k = 2 * static_cast<std::size_t>(line);
+  if (side_grey_[k] == kUnmeasured) MeasureSides(line);
+  return side_grey_[k + static_cast<std::size_t>(side)];
 }
 
 void LineGrouper::MeasureSides(uint32_t line) {
-  if (side_grey_.size() < 2 * (static_cast<std::size_t>(line) + 1)) {
-    side_grey_.resize(2 * (static_cast<std::size_t>(line) + 1), -1.0f);
-  }
   float* out = side_grey_.data() + 2 * static_cast<std::size_t>(line);
   out[0] = out[1] = -1.0f;
   if (!options_.grey_factor || image_.gray == nullptr || image_.state == nullptr) return;
   const Vec p0 = Point(line, 0), d = Dir(line);
   const double len = lines_.length(LineId(line));
+  // The nearest pixel, rounding halves up: truncating a biased positive value is a floor
+  // without a libm call (std::lround took about 15 % of this function under perf).
+  constexpr double kBias = 1 << 20;  // far beyond any image coordinate
   const auto pixel = [&](double x, double y, long& px, long& py) {
-    px = std::lround(x);
-    py = std::lround(y);
+    px = static_cast<long>(x + 0.5 + kBias) - static_cast<long>(kBias);
+    py = static_cast<long>(y + 0.5 + kBias) - static_cast<long>(kBias);
     return px >= 0 && py >= 0 && px < image_.width && py < image_.height;
   };
   for (int side = 0; side < 2; ++side) {

@@ -239,8 +239,10 @@ class LineGrouper {
   void CreateApex(uint32_t i, int ei, uint32_t j, int ej);
   uint32_t Split(uint32_t piece, uint32_t edgel);
   void Refit(uint32_t line);
-  // The mean grey on each side of a line (reference 3: side colours), into side_grey_.
+  // The mean grey on each side of a line (reference 3: side colours), into side_grey_;
+  // SideGrey measures on first use (side 0 LEFT, 1 RIGHT; -1: none).
   void MeasureSides(uint32_t line);
+  float SideGrey(uint32_t line, int side);
   // f_col for two side greys (either < 0: unknown, 1).
   double GreyFactor(float a, float b) const;
   // The side of line i that line j's far end (away from end ej) lies on: 0 LEFT, 1 RIGHT.
@@ -256,7 +258,7 @@ class LineGrouper {
   double p_e_ = 0;
   LineStore lines_;
   EdgeMapView image_;                 // the frame's, as given to Prepare() (gray may be null)
-  std::vector<float> side_grey_;      // per piece: mean grey on its LEFT, RIGHT side (-1: none)
+  std::vector<float> side_grey_;      // per piece: mean grey LEFT, RIGHT (-1: none; -2: not yet)
   std::vector<uint32_t> original_;    // per piece: the original line
   std::vector<uint32_t> next_piece_;  // per piece: next piece along the chain, or kNone
   // Original lines, most significant first; the first active_ can still grow.
