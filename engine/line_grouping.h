@@ -85,7 +85,7 @@ struct LineGroupingOptions {
   // uniformly random (one light, one palette), so the uniform model overstates how unlikely a
   // small difference is; the floor caps the factor's effect at about 3x. Measured at 35000
   // cycles (docs/RESULTS.md, "Colour factor"): without a floor, playground-seq's cubes fall
-  // from 346 to 340; 0.1-0.5 keep them and add 6-11 true cubes on clutter.
+  // from 346 to 340; 0.2-0.5 keep them (0.1: 345) and add 6-10 true cubes on clutter.
   double min_grey_factor = 0.3;
   Status Validate() const;
 };
