@@ -85,11 +85,12 @@ struct GestaltCounts {
 // Defaults, for 640 x 480 frames: 2 x the largest count over every frame of the rendered sets
 // shared/data/synth/{playground-seq,playground,clutter} at 100000 cycles (about 250 ms of
 // grouping here), rounded up, measured by `bench/engine_capacity_survey 100000 DIR...`
-// (GestaltTree::Used()); the largest counts are in the comments. 35000 cycles and a 20 ms
+// (GestaltTree::Used()); the largest counts are in the comments (the hypotheses' rerun with
+// the junctions' colour factor, which makes closures cheaper). 35000 cycles and a 20 ms
 // budget reach at most half of each default; a 350 ms budget (about 180000 cycles) goes up to
 // 30 % past the junction, link and overflow defaults on clutter, where a few frames (4 of 100
-// in one run) then grow a store once. Reserved, they take 6.8 MB of heap per tree (closure
-// steps 1.3 MB, the per-line stores 2.0 MB), which becomes resident only as frames fill it:
+// in one run) then grow a store once. Reserved, they take 7.6 MB of heap per tree (closure
+// steps 1.6 MB, the per-line stores 2.0 MB), which becomes resident only as frames fill it:
 // the peak RSS of a 20 ms stream rose by under 1 MB. Fixed, not scaled by the image size:
 // lines and hypotheses follow a scene's clutter more than its pixel count (set them for larger
 // frames).
@@ -107,17 +108,17 @@ struct GestaltCapacity {
       .step_hits = 96,          // 44
       .overflow_words = 88000,  // 43010 (0.7 MB)
   };
-  uint32_t closures = 3500;        // 1708
-  uint32_t closure_steps = 53000;  // 26372: lines of all closures together
+  uint32_t closures = 5000;        // 2481
+  uint32_t closure_steps = 68000;  // 33616: lines of all closures together
   // Lines of one closure (the search's path buffers): ClosureOptions::max_lines bounds it.
   uint32_t closure_lines = 24;
-  uint32_t closure_heap = 1400;     // 691: entries of one closure search's heap at once
-  uint32_t rectangles = 800;        // 389
-  uint32_t rectangle_keys = 2000;   // 977: corner sets tested for duplicates (>= rectangles)
-  uint32_t flaps = 700;             // 338
-  uint32_t cubes = 500;             // 231
-  uint32_t cube_keys = 320;         // 151: three-flap cubes tested for duplicates
-  uint32_t cube_candidates = 1200;  // 570: flap corners waiting for a closing L-junction
+  uint32_t closure_heap = 1536;     // 755: entries of one closure search's heap at once
+  uint32_t rectangles = 830;        // 412
+  uint32_t rectangle_keys = 2200;   // 1078: corner sets tested for duplicates (>= rectangles)
+  uint32_t flaps = 1150;            // 572
+  uint32_t cubes = 620;             // 306
+  uint32_t cube_keys = 490;         // 243: three-flap cubes tested for duplicates
+  uint32_t cube_candidates = 2000;  // 985: flap corners waiting for a closing L-junction
   uint32_t cylinders = 1100;        // 523 (clutter, with cap candidates)
   uint32_t cylinder_keys = 30000;   // 14718: pairs of E-junctions and chain ends tried (way 2)
   uint32_t rim_arcs = 1024;         // 425 (clutter): arcs that may be a cap's rim (way 4)
