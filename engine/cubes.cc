@@ -120,7 +120,7 @@ void CubeStore::MaskNew(uint32_t k) {
 }
 
 void ClaimByCylinders(CubeStore& cubes, CylinderStore& cylinders, std::span<const uint8_t> weak,
-                      double overlap) {
+                      double overlap, bool weak_cubes_claim) {
   const auto is_weak = [&](uint32_t k) { return k < weak.size() && weak[k] != 0; };
   const auto cube_box = [&](CubeId id) {
     Box box;
@@ -157,6 +157,7 @@ void ClaimByCylinders(CubeStore& cubes, CylinderStore& cylinders, std::span<cons
     double best = overlap;  // the cube that holds most of it, at least `overlap`
     for (uint32_t i = 0; i < cubes.Size(); ++i) {
       if (cubes.masked(CubeId(i))) continue;
+      if (!weak_cubes_claim && Evidence(cubes.kind(CubeId(i))) == 0) continue;
       const double inside = BoxInside(cb, cube_box(CubeId(i)));
       if (inside >= best) {
         best = inside;

@@ -136,6 +136,14 @@ struct CubeOptions {
   // cylinder -- its body and cap found as two "faces", or its outline cut into six lines.
   // On playground-seq at 50 ms it removed 9 false cubes and no true one (docs/RESULTS.md).
   double cylinder_overlap = 0.5;
+  // Decision: does a cube of the weakest evidence (two faces, a silhouette) claim a cylinder on
+  // a cap candidate (ClaimByCylinders)? Both are the weakest hypotheses of their kinds, so
+  // neither takes the other's place; both are reported. On playground-seq two-face cubes made
+  // of the standing cylinder's body and the floor beside it took its one-cap cylinder and
+  // the cap with it. Off, at 35000 cycles (docs/RESULTS.md, "Weak claims"): cylinders
+  // 345 / 25 -> 349 / 28 (TP / FP), 32 / 5 -> 34 / 5, 32 / 27 -> 33 / 31 on playground-seq,
+  // playground and clutter, playground-seq's ellipses 121 / 8 -> 124 / 8; cubes unchanged.
+  bool weak_cubes_claim = false;
 };
 
 // EdgeStep: the profile across an edge reaches this far (px) to each side, the gradient
@@ -217,9 +225,10 @@ class CubeStore {
 // unless that cylinder stands on a cap candidate (weak[k] != 0; an empty span: none does).
 // Then every unmasked cylinder on a cap candidate whose box lies in a still unmasked cube's
 // box by `overlap` of its area or more is claimed by that cube (the one holding most of it): a
-// partial ellipse on a box's outline is likelier a box's corner than a cap.
+// partial ellipse on a box's outline is likelier a box's corner than a cap. Only cubes of
+// evidence 1 or more claim so, unless `weak_cubes_claim` (CubeOptions).
 void ClaimByCylinders(CubeStore& cubes, CylinderStore& cylinders, std::span<const uint8_t> weak,
-                      double overlap);
+                      double overlap, bool weak_cubes_claim = false);
 
 class CubeFormer {
  public:

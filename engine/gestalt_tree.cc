@@ -170,7 +170,7 @@ const LineGroupingSummary& GestaltTree::Run(const Budget& budget, const GestaltO
     weak_cylinders_[k] = weak ? 1 : 0;
   }
   ClaimByCylinders(cubes_.mutable_cubes(), cylinders, weak_cylinders_,
-                   cubes_.options().cylinder_overlap);
+                   cubes_.options().cylinder_overlap, cubes_.options().weak_cubes_claim);
   return s;
 }
 

@@ -94,6 +94,8 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.cubes.edge_closing = v != 0; }},
     {"cubes.two_faces", [](StreamOptions& o, double v) { o.gestalts.cubes.two_faces = v != 0; }},
     {"cubes.min_edge_step", [](StreamOptions& o, double v) { o.gestalts.cubes.min_edge_step = v; }},
+    {"cubes.weak_cubes_claim",
+     [](StreamOptions& o, double v) { o.gestalts.cubes.weak_cubes_claim = v != 0; }},
     {"cubes.silhouettes",
      [](StreamOptions& o, double v) { o.gestalts.cubes.silhouettes = v != 0; }},
     {"cubes.silhouette_min_turn",

@@ -350,10 +350,18 @@ TEST(GestaltTree, CylindersClaimTheWeakestCubesOnTheirPlace) {
   EXPECT_FALSE(cubes.masked(strong));
   EXPECT_FALSE(cubes.masked(away));
   for (uint32_t k = 0; k < cylinders.Size(); ++k) EXPECT_FALSE(cylinders.masked(CylinderId(k)));
-  // The same cylinders on cap candidates: they claim no cube, and the cubes on their place
-  // claim them instead.
+  // The same cylinders on cap candidates: they claim no cube, and the three-face cube on its
+  // place claims its cylinder instead; the two-face cube, as weak as the cylinder on it, does
+  // not (CubeOptions::weak_cubes_claim), unless asked to.
   const std::vector<uint8_t> weak = {1, 1};
   ClaimByCylinders(cubes, cylinders, weak, CubeOptions{}.cylinder_overlap);
+  for (const CubeId c : {on, strong, away}) EXPECT_FALSE(cubes.masked(c));
+  EXPECT_EQ(cylinders.claimed_by_cube(CylinderId(0)), CubeId::kInvalid);
+  EXPECT_EQ(cylinders.claimed_by_cube(CylinderId(1)), strong.value);
+  EXPECT_FALSE(cylinders.masked(CylinderId(0)));
+  EXPECT_TRUE(cylinders.masked(CylinderId(1)));
+  ClaimByCylinders(cubes, cylinders, weak, CubeOptions{}.cylinder_overlap,
+                   /*weak_cubes_claim=*/true);
   for (const CubeId c : {on, strong, away}) EXPECT_FALSE(cubes.masked(c));
   EXPECT_EQ(cylinders.claimed_by_cube(CylinderId(0)), on.value);
   EXPECT_EQ(cylinders.claimed_by_cube(CylinderId(1)), strong.value);
