@@ -180,7 +180,7 @@ TEST(GestaltTree, SecondRunOnAFrameAllocatesNothing) {
   constexpr int64_t kCycles = 40000;
   GestaltTree tree;
   const auto run = [&](const LowLevelFrame& f) {
-    tree.Prepare(f.lines(), f.segments(), f.summary(), options);
+    tree.Prepare(f, options);  // the whole frame: grey levels, ellipses, arcs
     tree.Run(Budget::Cycles(kCycles));
   };
   {
@@ -263,7 +263,7 @@ TEST(GestaltTree, ReservedRoomCoversFramesWithMoreThanAnyBefore) {
   constexpr int64_t kCycles = 40000;
   const auto run = [&](GestaltTree& tree, const LowLevelFrame& f) {
     AllocationCount count;
-    tree.Prepare(f.lines(), f.segments(), f.summary(), options);
+    tree.Prepare(f, options);  // the whole frame: grey levels, ellipses, arcs
     tree.Run(Budget::Cycles(kCycles));
     return count.count();
   };
@@ -360,10 +360,10 @@ TEST(GestaltTree, SecondRunOnRealFramesAllocatesNothing) {
     cv::Mat gray;
     cv::cvtColor(colour, gray, cv::COLOR_BGR2GRAY);
     RunLowLevelSerial(ViewOfMat(gray), LowLevelOptions{}, frame);
-    tree.Prepare(frame.lines(), frame.segments(), frame.summary(), options);
+    tree.Prepare(frame, options);
     tree.Run(Budget::Cycles(35000));
     AllocationCount again;
-    tree.Prepare(frame.lines(), frame.segments(), frame.summary(), options);
+    tree.Prepare(frame, options);
     tree.Run(Budget::Cycles(35000));
     EXPECT_EQ(again.count(), 0) << file.filename();
   }
