@@ -12,10 +12,10 @@ ground truth): how many, and how many read under --bound. The RESULTS figure for
 from a run with `--set cubes.min_edge_step=0.8`, where more of them are left unmasked.
 """
 import argparse
-import glob
-import json
 import os
 import sys
+
+import result_pairs
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, '..', '..', 'shared', 'eval'))
@@ -30,18 +30,7 @@ def main():
     ap.add_argument('--min-visible', type=float, default=0.5)
     args = ap.parse_args()
     true_steps, false_steps, nothing = [], [], []
-    for gf in sorted(glob.glob(os.path.join(args.gt, '*.json'))):
-        stem = os.path.basename(gf)[:-5]
-        if stem.startswith('_'):
-            continue
-        rf = os.path.join(args.results, stem + '.json')
-        if not os.path.exists(rf):
-            print(f'cube_edge_steps: warning: no result for {stem}', file=sys.stderr)
-            continue
-        with open(gf) as f:
-            gt = json.load(f)
-        with open(rf) as f:
-            res = json.load(f)
+    for _, gt, res in result_pairs.frames(args.gt, args.results, 'cube_edge_steps'):
         cubes = res['gestalts']['cubes']
         boxes = [(ev.Poly(o['outline']), o) for o in gt['objects']
                  if o.get('outline') and o.get('type') == 'cube']

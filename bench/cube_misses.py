@@ -14,10 +14,10 @@ shared/ folder or through --eval-dir).
 """
 import argparse
 import collections
-import glob
-import json
 import os
 import sys
+
+import result_pairs
 
 
 def main():
@@ -38,18 +38,7 @@ def main():
     hull = ev.convex_hull
     misses, wrong = collections.Counter(), collections.Counter()
     counted = 0
-    for gf in sorted(glob.glob(os.path.join(args.gt, "*.json"))):
-        stem = os.path.basename(gf)[:-5]
-        if stem.startswith("_"):
-            continue
-        rf = os.path.join(args.results, stem + ".json")
-        if not os.path.exists(rf):
-            print(f"cube_misses: warning: no result for {stem}", file=sys.stderr)
-            continue
-        with open(gf) as f:
-            gt = json.load(f)
-        with open(rf) as f:
-            res = json.load(f)
+    for _, gt, res in result_pairs.frames(args.gt, args.results, "cube_misses"):
         objects = [(hull(o["outline"]), o) for o in gt["objects"]]
         cubes = res.get("gestalts", {}).get("cubes", [])
         cube_polys = [hull(c["vertices"] + [c["hidden_vertex"]]) for c in cubes]
