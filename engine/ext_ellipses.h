@@ -83,7 +83,7 @@ inline Vec2 EllipsePoint(const Ellipse& e, double t) {
   return Vec2{e.cx, e.cy} + u * (e.a * std::cos(t)) + n * (e.b * std::sin(t));
 }
 
-// Is there an edgel within one pixel of p (the 3 x 3 pixels around it)?
+// The nearest pixel coordinate, halves rounded up.
 inline long RoundToPixel(double v) {
   // floor(v + 0.5) without the libm call (std::lround is a call, and this is the hot loop of
   // the edge-support tests).
@@ -92,6 +92,7 @@ inline long RoundToPixel(double v) {
   return i - (w < static_cast<double>(i) ? 1 : 0);
 }
 
+// Is there an edgel within one pixel of p (the 3 x 3 pixels around it)?
 inline bool EdgeNear(const uint8_t* edges, int width, int height, Vec2 p) {
   const long x = RoundToPixel(p.x), y = RoundToPixel(p.y);
   for (long yy = y - 1; yy <= y + 1; ++yy) {

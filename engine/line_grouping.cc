@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "engine/ext_ellipses.h"
 #include "kernels/edges.h"
 #include "kernels/lines.h"
 
@@ -941,12 +942,10 @@ void LineGrouper::MeasureSides(uint32_t line) {
   if (!options_.grey_factor || image_.gray == nullptr || image_.state == nullptr) return;
   const Vec p0 = Point(line, 0), d = Dir(line);
   const double len = lines_.length(LineId(line));
-  // The nearest pixel, rounding halves up: truncating a biased positive value is a floor
-  // without a libm call (std::lround took about 15 % of this function under perf).
-  constexpr double kBias = 1 << 20;  // far beyond any image coordinate
+  // The nearest pixel, rounding halves up (RoundToPixel: no libm call).
   const auto pixel = [&](double x, double y, long& px, long& py) {
-    px = static_cast<long>(x + 0.5 + kBias) - static_cast<long>(kBias);
-    py = static_cast<long>(y + 0.5 + kBias) - static_cast<long>(kBias);
+    px = RoundToPixel(x);
+    py = RoundToPixel(y);
     return px >= 0 && py >= 0 && px < image_.width && py < image_.height;
   };
   for (int side = 0; side < 2; ++side) {
