@@ -155,8 +155,9 @@ void FlapFormer::OnRectangle(const ClosureStore& closures, const RectangleStore&
              kPi - options_.min_bend;
     }
     if (!bent) continue;
-    const double sig = std::max(
-        0.0, static_cast<double>(rects.sig(r)) + rects.sig(q) - options_.gap_penalty * mean_gap);
+    const double faces = static_cast<double>(rects.sig(r)) + rects.sig(q);
+    const double sig = std::max(0.0, faces - options_.gap_penalty * mean_gap);
+    if (sig < options_.min_sig_fraction * faces) continue;
     created.push_back(store_.Append(r, q, geo, mean_gap, sig, rects));
   }
 }

@@ -10,7 +10,8 @@
 // (merged to their means), the other two of each rectangle are outer; meanGap = the mean of
 // the two inner distances. Decision: the two inner corners must be neighbours in each
 // rectangle (else the rectangles share no edge, only corners). sig = sig R + sig R' -
-// gap_penalty * meanGap, at least 0. Masking (incremental, exact): flap i is masked by the
+// gap_penalty * meanGap, at least 0 (decision: below min_sig_fraction of the two rectangles'
+// sig, no flap). Masking (incremental, exact): flap i is masked by the
 // strongest j with sig_j > sig_i whose two rectangle centres lie within i's matching
 // rectangle radii (centre to the shared edge's midpoint), either pairing.
 #pragma once
@@ -40,6 +41,14 @@ struct FlapOptions {
   // 20 deg; docs/RESULTS.md): more also drops front-and-top views from low cameras, where
   // the two edges are nearly opposite.
   double min_bend = 0.08726646259971647;  // 5 deg
+  // Decision (beyond the reference, which keeps such a flap at sig 0): two faces that meet
+  // at an edge have coincident inner corners; a flap whose gap penalty takes more than
+  // (1 - min_sig_fraction) of its two rectangles' sig is not formed. The true two-face cubes
+  // of the three synthetic sets keep 0.84 or more; clutter's false ones on big, weakly
+  // supported floor rectangles keep 0-0.7. At 35000 cycles (docs/RESULTS.md, "Flap gaps"):
+  // clutter 32 / 68 -> 32 / 51 true / false cubes, the playground sets and the HOPE photos
+  // unchanged; 0.9 would cost 3 true clutter cubes. 0: the reference.
+  double min_sig_fraction = 0.75;
 };
 
 // Corner layout of a flap: inner[0], inner[1] are the merged ends of the shared edge;

@@ -90,6 +90,8 @@ constexpr Setting kSettings[] = {
     {"rectangles.max_side_angle",
      [](StreamOptions& o, double v) { o.gestalts.rectangles.max_side_angle = v; }},
     {"flaps.min_bend", [](StreamOptions& o, double v) { o.gestalts.flaps.min_bend = v; }},
+    {"flaps.min_sig_fraction",
+     [](StreamOptions& o, double v) { o.gestalts.flaps.min_sig_fraction = v; }},
     {"cubes.edge_closing",
      [](StreamOptions& o, double v) { o.gestalts.cubes.edge_closing = v != 0; }},
     {"cubes.two_faces", [](StreamOptions& o, double v) { o.gestalts.cubes.two_faces = v != 0; }},

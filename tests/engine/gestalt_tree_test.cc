@@ -189,6 +189,39 @@ TEST(GestaltTree, TwoFacesGiveAFlapAndNoThreeFaceCube) {
   }
 }
 
+// Two faces meet at an edge: their inner corners coincide. Two rectangles on either side of
+// one line whose corners along it lie `shift` px apart make a flap while the gap penalty takes
+// at most (1 - FlapOptions::min_sig_fraction) of their sig, and none beyond.
+TEST(FlapFormer, FacesWhoseCornersLieFarApartMakeNoFlap) {
+  const auto flaps = [](double shift, double min_sig_fraction) {
+    ClosureStore closures;
+    for (uint32_t line = 0; line < 8; line += 4) {
+      std::vector<ClosureStep> steps;
+      for (uint32_t k = 0; k < 4; ++k) steps.push_back({line + k, JunctionType::kL, k, 0, 0, 0});
+      closures.Append(steps, 1);
+    }
+    RectangleStore rects;  // sig = support 5 x parallelity 40 = 200 each
+    const uint32_t none = 0xFFFFFFFFu;
+    rects.Append(ClosureId(0), {Vec2{100, 240}, {540, 240}, {520, 140}, {120, 140}},
+                 {none, none, none, none}, 40, 5);
+    const RectangleId below = rects.Append(
+        ClosureId(1),
+        {Vec2{100 + shift, 240}, {540 + shift, 240}, {520 + shift, 340}, {120 + shift, 340}},
+        {none, none, none, none}, 40, 5);
+    FlapOptions o;
+    o.min_sig_fraction = min_sig_fraction;
+    FlapFormer former;
+    former.Prepare(o);
+    std::vector<FlapId> created;
+    former.OnRectangle(closures, rects, below, created);
+    return former.flaps().Size();
+  };
+  // 5 px/px x 10 px of gap takes 50 of 400; 90 px take it all (sig 0, as the reference keeps).
+  EXPECT_EQ(flaps(10, 0.75), 1u);
+  EXPECT_EQ(flaps(90, 0.75), 0u);
+  EXPECT_EQ(flaps(90, 0), 1u);
+}
+
 // The same two faces as thin dark lines painted on a flat floor (a tiled floor's grout): the
 // lines make the flap, but no cuboid's faces end in lines, only in steps of brightness
 // (CubeOptions::min_edge_step). The filled faces keep their two-face cube.
