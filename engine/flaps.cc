@@ -72,6 +72,39 @@ void FlapStore::MaskNew(uint32_t k) {
   }
 }
 
+namespace {
+
+// The angle of `v` from the image's x axis (`from_vertical`: from its y axis), in [0, pi / 2].
+double Tilt(Vec2 v, bool from_vertical) {
+  const double ax = std::abs(v.x), ay = std::abs(v.y);
+  return from_vertical ? std::atan2(ax, ay) : std::atan2(ay, ax);
+}
+
+}  // namespace
+
+bool TopSeenFromItsHeight(const FlapGeometry& geo, const FlapOptions& o) {
+  if (o.thin_face_fraction <= 0) return false;
+  double depth[2];
+  for (int r = 0; r < 2; ++r) {
+    depth[r] =
+        (Distance(geo.outer[r][0], geo.inner[0]) + Distance(geo.outer[r][1], geo.inner[1])) / 2;
+  }
+  const int thin = depth[0] < depth[1] ? 0 : 1, thick = 1 - thin;
+  const Vec2 edge = geo.inner[1] - geo.inner[0];
+  if (depth[thin] >= o.thin_face_fraction * std::min(depth[thick], Norm(edge))) return false;
+  if (Tilt(edge, false) > o.upright_tolerance) return false;
+  // The thin face lies above the common edge (image y grows downwards), the thick one hangs
+  // from it with upright sides.
+  const double edge_y = (geo.inner[0].y + geo.inner[1].y) / 2;
+  const double thin_y = (geo.outer[thin][0].y + geo.outer[thin][1].y) / 2;
+  if (!(thin_y < edge_y)) return false;
+  for (int k = 0; k < 2; ++k) {
+    const Vec2 side = geo.outer[thick][k] - geo.inner[k];
+    if (side.y <= 0 || Tilt(side, true) > o.upright_tolerance) return false;
+  }
+  return true;
+}
+
 void FlapFormer::Prepare(const FlapOptions& options) {
   options_ = options;
   store_.Clear();
@@ -154,7 +187,7 @@ void FlapFormer::OnRectangle(const ClosureStore& closures, const RectangleStore&
       bent = std::acos(std::clamp(Dot(Normalized(er), Normalized(eq)), -1.0, 1.0)) <=
              kPi - options_.min_bend;
     }
-    if (!bent) continue;
+    if (!bent && !TopSeenFromItsHeight(geo, options_)) continue;
     const double faces = static_cast<double>(rects.sig(r)) + rects.sig(q);
     const double sig = std::max(0.0, faces - options_.gap_penalty * mean_gap);
     if (sig < options_.min_sig_fraction * faces) continue;

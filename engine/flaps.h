@@ -49,6 +49,21 @@ struct FlapOptions {
   // clutter 32 / 68 -> 32 / 51 true / false cubes, the playground sets and the HOPE photos
   // unchanged; 0.9 would cost 3 true clutter cubes. 0: the reference.
   double min_sig_fraction = 0.75;
+  // Decision: the one exception to min_bend (TopSeenFromItsHeight). A horizontal face seen
+  // from about its own height is a thin strip along the horizon: its sides, receding
+  // towards the camera's vanishing point, continue the upright face's sides below it nearly
+  // straight (playground-seq's face-on teal box). A flap passes without a bend when one
+  // face's depth (inner to outer corners) is under thin_face_fraction of the other's and of
+  // the common edge (a top face whose depth is 0.3 of the front's is seen from about 17 deg
+  // above its plane, tan 17 deg = 0.3), the common edge lies within upright_tolerance of the
+  // image's horizontal, the thin face lies above it and the other face's sides run down
+  // within upright_tolerance of the vertical -- an upright camera and an upright box, which
+  // tells it from a floor's far, foreshortened tiles, whose sides recede as well. 20 deg: the
+  // rectangles' parallelity scale. At 35000 cycles (docs/RESULTS.md, "Thin tops"):
+  // playground-seq 347 / 12 -> 361 / 12 true / false cubes, playground 64 / 5 -> 66 / 5,
+  // clutter 32 / 51 -> 33 / 56. 0: off.
+  double thin_face_fraction = 0.3;
+  double upright_tolerance = 0.3490658503988659;  // 20 deg
 };
 
 // Corner layout of a flap: inner[0], inner[1] are the merged ends of the shared edge;
@@ -57,6 +72,10 @@ struct FlapGeometry {
   std::array<Vec2, 2> inner;
   std::array<std::array<Vec2, 2>, 2> outer;
 };
+
+// Is the flap of `geo` a thin top face above an upright one, seen from about the top's
+// height (FlapOptions::thin_face_fraction)?
+bool TopSeenFromItsHeight(const FlapGeometry& geo, const FlapOptions& options);
 
 class FlapStore {
  public:

@@ -222,6 +222,56 @@ TEST(FlapFormer, FacesWhoseCornersLieFarApartMakeNoFlap) {
   EXPECT_EQ(flaps(90, 0), 1u);
 }
 
+// A box seen face-on from about its top's height: the top is a thin strip whose sides
+// continue the front's straight, so only FlapOptions::thin_face_fraction lets the two faces
+// make a flap -- and only upright (top above, front hanging from the common edge), which a
+// floor's foreshortened tiles in other positions are not.
+TEST(FlapFormer, AThinTopAboveAnUprightFaceNeedsNoBend) {
+  // inner[0], inner[1] (the common edge), then each face's outer corners next to them.
+  const auto flap = [](Vec2 a, Vec2 b, Vec2 thin, Vec2 thick) {
+    FlapGeometry g;
+    g.inner = {a, b};
+    g.outer[0] = {a + thin, b + thin};
+    g.outer[1] = {a + thick, b + thick};
+    return g;
+  };
+  const FlapOptions o;
+  const Vec2 a{300, 200}, b{400, 200};
+  EXPECT_TRUE(TopSeenFromItsHeight(flap(a, b, {0, -12}, {0, 90}), o));
+  EXPECT_TRUE(TopSeenFromItsHeight(flap(a, b, {2, -12}, {-3, 90}), o));   // a little perspective
+  EXPECT_FALSE(TopSeenFromItsHeight(flap(a, b, {0, 12}, {0, -90}), o));   // thin face below
+  EXPECT_FALSE(TopSeenFromItsHeight(flap(a, b, {0, -40}, {0, 90}), o));   // not thin
+  EXPECT_FALSE(TopSeenFromItsHeight(flap(a, b, {0, -12}, {50, 90}), o));  // front leans 29 deg
+  // The same faces turned by 90 degrees: a thin strip beside a face.
+  EXPECT_FALSE(TopSeenFromItsHeight(flap({300, 200}, {300, 300}, {-12, 0}, {90, 0}), o));
+  FlapOptions off;
+  off.thin_face_fraction = 0;
+  EXPECT_FALSE(TopSeenFromItsHeight(flap(a, b, {0, -12}, {0, 90}), off));
+}
+
+TEST(GestaltTree, AFaceOnBoxWithAThinTopGivesATwoFaceCube) {
+  cv::Mat img = FlatImage({640, 480}, 40);
+  FillPolygon(img, {{260, 190}, {380, 190}, {380, 300}, {260, 300}}, 90);   // front
+  FillPolygon(img, {{261, 175}, {379, 175}, {380, 190}, {260, 190}}, 170);  // top, 15 px
+  const auto two_face_cubes = [&](double thin_face_fraction) {
+    LowLevelFrame frame;
+    RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, frame);
+    GestaltOptions o;
+    o.flaps.thin_face_fraction = thin_face_fraction;
+    GestaltTree tree;
+    tree.Prepare(frame.lines(), frame.segments(), frame.summary(), o, nullptr, frame.edge_map());
+    tree.Run(Budget::Cycles(kManyCycles));
+    int n = 0;
+    for (uint32_t i = 0; i < tree.cubes().Size(); ++i) {
+      const CubeId id(i);
+      n += !tree.cubes().masked(id) && tree.cubes().kind(id) == CubeKind::kTwoFaces ? 1 : 0;
+    }
+    return n;
+  };
+  EXPECT_EQ(two_face_cubes(0), 0);
+  EXPECT_EQ(two_face_cubes(FlapOptions{}.thin_face_fraction), 1);
+}
+
 // The same two faces as thin dark lines painted on a flat floor (a tiled floor's grout): the
 // lines make the flap, but no cuboid's faces end in lines, only in steps of brightness
 // (CubeOptions::min_edge_step). The filled faces keep their two-face cube.
