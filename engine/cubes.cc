@@ -326,8 +326,9 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
     if (!Duplicate(two, CubeKind::kTwoFaces)) {
       const double step = options_.min_edge_step > 0 ? FlapEdgeStep(geo) : -1;
       const bool stepped = step < 0 || step >= options_.min_edge_step;
+      const bool valid = stepped && !FoldRunsOn(geo);
       created.push_back(store_.Append(CubeKind::kTwoFaces, two, {f.value, kNone, kNone}, kNone, 0,
-                                      1, options_.two_face_weight * flaps.sig(f), stepped, step));
+                                      1, options_.two_face_weight * flaps.sig(f), valid, step));
     }
   }
   // Way 2 (reference 8.2: only when no 3-flap cube exists): candidates for a closing corner.
@@ -495,6 +496,18 @@ void CubeFormer::OnClosure(const LineGrouper& g, const ClosureStore& closures, C
   const double sig = 10.0 * support * 100.0 * std::exp(-angle_sum / (std::numbers::pi / 9));
   created.push_back(store_.Append(CubeKind::kSilhouette, best, {kNone, kNone, kNone}, kNone,
                                   parallelity, ratio, sig, valid));
+}
+
+bool CubeFormer::FoldRunsOn(const FlapGeometry& geo) const {
+  if (options_.fold_extension <= 0) return false;
+  const Vec2 d = geo.inner[1] - geo.inner[0];
+  const double length = Norm(d);
+  if (length <= 0) return false;
+  const Vec2 u = d * (1.0 / length);
+  const double from = kFoldExtensionSkipPx;
+  const double to = from + std::max(options_.min_edge_px, options_.fold_extension * length);
+  return EdgeSupport(geo.inner[1] + u * from, geo.inner[1] + u * to) >= options_.min_edge_support &&
+         EdgeSupport(geo.inner[0] - u * from, geo.inner[0] - u * to) >= options_.min_edge_support;
 }
 
 double CubeFormer::EdgeSupport(Vec2 a, Vec2 b) const {

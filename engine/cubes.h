@@ -144,7 +144,19 @@ struct CubeOptions {
   // 345 / 25 -> 349 / 28 (TP / FP), 32 / 5 -> 34 / 5, 32 / 27 -> 33 / 31 on playground-seq,
   // playground and clutter, playground-seq's ellipses 121 / 8 -> 124 / 8; cubes unchanged.
   bool weak_cubes_claim = false;
+  // Way 3: the fold between a cuboid's two faces ends at the outline's corners; a line of a
+  // tiled or checkered floor runs on through them. A two-face cube whose common edge is
+  // covered by edgels (min_edge_support, within 1 px) beyond both of its ends, from
+  // kFoldExtensionSkipPx past each end over this fraction of its length (at least
+  // min_edge_px), is kept invalid. At 35000 cycles (docs/RESULTS.md, "Folds that run on"):
+  // clutter 33 / 56 -> 33 / 40 true / false cubes, playground 66 / 5 -> 66 / 4,
+  // playground-seq unchanged; 0.2 removes 10 instead of 16. 0: off.
+  double fold_extension = 0.1;
 };
+
+// FoldRunsOn starts this far past each end of the common edge: clear of the blur of the
+// corner, where the outline's other edges meet it (the gradient operator's 2 px, plus 1).
+inline constexpr double kFoldExtensionSkipPx = 3.0;
 
 // EdgeStep: the profile across an edge reaches this far (px) to each side, the gradient
 // operator's 2 px (kernels/edges.h) beyond a thin line up to 4 px wide, and is averaged over
@@ -186,8 +198,8 @@ class CubeStore {
   float ratio(CubeId c) const { return ratio_[c.value]; }
   float sig(CubeId c) const { return sig_[c.value]; }
   float edge_step(CubeId c) const { return edge_step_[c.value]; }
-  // Passed the geometry tests (8.3; a two-face cube: the edge step, CubeOptions::min_edge_step);
-  // invalid cubes are kept but masked.
+  // Passed the geometry tests (8.3; a two-face cube: the edge step, CubeOptions::min_edge_step,
+  // and a fold that ends, CubeOptions::fold_extension); invalid cubes are kept but masked.
   bool valid(CubeId c) const { return valid_[c.value] != 0; }
   CubeId masked_by(CubeId c) const { return CubeId(masked_by_[c.value]); }
   bool masked(CubeId c) const {
@@ -278,6 +290,8 @@ class CubeFormer {
   // Is there an earlier cube with at least this kind's evidence at the same vertices?
   bool Duplicate(const CubeGeometry& geo, CubeKind kind) const;
   double EdgeSupport(Vec2 a, Vec2 b) const;
+  // Way 3: does the flap's common edge run on beyond both of its ends (fold_extension)?
+  bool FoldRunsOn(const FlapGeometry& geo) const;
   // How step-like the brightness across segment a-b is (CubeOptions::min_edge_step), -1
   // without a gradient or inside kEdgeStepReachPx of the border all along; `contrast`: the
   // profile's summed magnitudes per sample. FlapEdgeStep: over the flap's seven edges,

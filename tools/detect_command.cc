@@ -102,6 +102,8 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.cubes.edge_closing = v != 0; }},
     {"cubes.two_faces", [](StreamOptions& o, double v) { o.gestalts.cubes.two_faces = v != 0; }},
     {"cubes.min_edge_step", [](StreamOptions& o, double v) { o.gestalts.cubes.min_edge_step = v; }},
+    {"cubes.fold_extension",
+     [](StreamOptions& o, double v) { o.gestalts.cubes.fold_extension = v; }},
     {"cubes.weak_cubes_claim",
      [](StreamOptions& o, double v) { o.gestalts.cubes.weak_cubes_claim = v != 0; }},
     {"cubes.silhouettes",

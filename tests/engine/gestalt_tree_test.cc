@@ -272,6 +272,39 @@ TEST(GestaltTree, AFaceOnBoxWithAThinTopGivesATwoFaceCube) {
   EXPECT_EQ(two_face_cubes(FlapOptions{}.thin_face_fraction), 1);
 }
 
+// Two faces on a floor whose grid line (drawn as a thin light line) runs on from both ends of
+// their common edge: a fold between a cuboid's faces ends there (CubeOptions::fold_extension).
+// Without the grid line the same faces keep their two-face cube.
+TEST(GestaltTree, AFoldThatRunsOnGivesNoTwoFaceCube) {
+  const Vec2 c{320, 160};
+  const auto image = [&](bool grid_line) {
+    cv::Mat img = FlatImage({640, 480}, 40);
+    if (grid_line) cv::line(img, {320, 0}, {320, 479}, cv::Scalar(120), 3);
+    DrawFace(img, c, {0, 150}, {-120, -20}, 150);
+    DrawFace(img, c, {0, 150}, {110, -25}, 90);
+    return img;
+  };
+  const auto two_face_cubes = [&](const cv::Mat& img, double fold_extension) {
+    LowLevelFrame frame;
+    RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, frame);
+    GestaltOptions o;
+    o.cubes.fold_extension = fold_extension;
+    GestaltTree tree;
+    tree.Prepare(frame.lines(), frame.segments(), frame.summary(), o, nullptr, frame.edge_map());
+    tree.Run(Budget::Cycles(kManyCycles));
+    int n = 0;
+    for (uint32_t i = 0; i < tree.cubes().Size(); ++i) {
+      const CubeId id(i);
+      n += !tree.cubes().masked(id) && tree.cubes().kind(id) == CubeKind::kTwoFaces ? 1 : 0;
+    }
+    return n;
+  };
+  const double on = CubeOptions{}.fold_extension;
+  EXPECT_GE(two_face_cubes(image(false), on), 1);
+  EXPECT_EQ(two_face_cubes(image(true), on), 0);
+  EXPECT_GE(two_face_cubes(image(true), 0), 1);
+}
+
 // The same two faces as thin dark lines painted on a flat floor (a tiled floor's grout): the
 // lines make the flap, but no cuboid's faces end in lines, only in steps of brightness
 // (CubeOptions::min_edge_step). The filled faces keep their two-face cube.
