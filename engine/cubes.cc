@@ -312,6 +312,7 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
     FromThreeRectangles(rects, flaps, {f.value, o, *f2}, {shared, open_f, open_f1}, created);
   }
   const FlapGeometry& geo = flaps.geometry(f);
+  const bool fold_runs_on = FoldRunsOn(geo);
   if (options_.two_faces) {
     CubeGeometry two;
     const Vec2 mid = (geo.inner[0] + geo.inner[1]) * 0.5;
@@ -326,13 +327,14 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
     if (!Duplicate(two, CubeKind::kTwoFaces)) {
       const double step = options_.min_edge_step > 0 ? FlapEdgeStep(geo) : -1;
       const bool stepped = step < 0 || step >= options_.min_edge_step;
-      const bool valid = stepped && !FoldRunsOn(geo);
+      const bool valid = stepped && !fold_runs_on;
       created.push_back(store_.Append(CubeKind::kTwoFaces, two, {f.value, kNone, kNone}, kNone, 0,
                                       1, options_.two_face_weight * flaps.sig(f), valid, step));
     }
   }
-  // Way 2 (reference 8.2: only when no 3-flap cube exists): candidates for a closing corner.
-  if (triple) return;
+  // Way 2 (reference 8.2: only when no 3-flap cube exists): candidates for a closing corner --
+  // none when the fold runs on (CubeOptions::fold_extension).
+  if (triple || fold_runs_on) return;
   for (int k = 0; k < 2; ++k) {
     const Vec2 c = geo.inner[k], r = geo.outer[0][k], q = geo.outer[1][k];
     const Vec2 p = r + q - c;

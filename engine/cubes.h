@@ -148,9 +148,9 @@ struct CubeOptions {
   // tiled or checkered floor runs on through them. A two-face cube whose common edge is
   // covered by edgels (min_edge_support, within 1 px) beyond both of its ends, from
   // kFoldExtensionSkipPx past each end over this fraction of its length (at least
-  // min_edge_px), is kept invalid. At 35000 cycles (docs/RESULTS.md, "Folds that run on"):
-  // clutter 33 / 56 -> 33 / 40 true / false cubes, playground 66 / 5 -> 66 / 4,
-  // playground-seq unchanged; 0.2 removes 10 instead of 16. 0: off.
+  // min_edge_px), is kept invalid, and its flap closes no cube by way 2. At 35000 cycles
+  // (docs/RESULTS.md, "Folds that run on"): clutter 33 / 56 -> 33 / 39 true / false cubes,
+  // playground 66 / 5 -> 66 / 4, playground-seq 361 / 12 -> 361 / 11; 0.2 removes fewer. 0: off.
   double fold_extension = 0.1;
 };
 
