@@ -312,7 +312,7 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
     FromThreeRectangles(rects, flaps, {f.value, o, *f2}, {shared, open_f, open_f1}, created);
   }
   const FlapGeometry& geo = flaps.geometry(f);
-  const bool fold_runs_on = FoldRunsOn(geo);
+  const bool fold_runs_on = FoldRunsOn(rects, flaps, f);
   if (options_.two_faces) {
     CubeGeometry two;
     const Vec2 mid = (geo.inner[0] + geo.inner[1]) * 0.5;
@@ -500,16 +500,35 @@ void CubeFormer::OnClosure(const LineGrouper& g, const ClosureStore& closures, C
                                   parallelity, ratio, sig, valid));
 }
 
-bool CubeFormer::FoldRunsOn(const FlapGeometry& geo) const {
-  if (options_.fold_extension <= 0) return false;
-  const Vec2 d = geo.inner[1] - geo.inner[0];
+bool CubeFormer::RunsOn(Vec2 a, Vec2 b) const {
+  const Vec2 d = b - a;
   const double length = Norm(d);
   if (length <= 0) return false;
   const Vec2 u = d * (1.0 / length);
   const double from = kFoldExtensionSkipPx;
   const double to = from + std::max(options_.min_edge_px, options_.fold_extension * length);
-  return EdgeSupport(geo.inner[1] + u * from, geo.inner[1] + u * to) >= options_.min_edge_support &&
-         EdgeSupport(geo.inner[0] - u * from, geo.inner[0] - u * to) >= options_.min_edge_support;
+  return EdgeSupport(b + u * from, b + u * to) >= options_.min_edge_support &&
+         EdgeSupport(a - u * from, a - u * to) >= options_.min_edge_support;
+}
+
+bool CubeFormer::FoldRunsOn(const RectangleStore& rects, const FlapStore& flaps, FlapId f) const {
+  if (options_.fold_extension <= 0) return false;
+  const FlapGeometry& geo = flaps.geometry(f);
+  if (RunsOn(geo.inner[0], geo.inner[1])) return true;
+  // The merged ends are means of two rectangles' corners, up to max_gap_fraction apart: each
+  // rectangle's own side along the fold is tried too.
+  for (int k = 0; k < 2; ++k) {
+    const auto& corners = rects.corners(flaps.rectangle(f, k));
+    Vec2 end[2];
+    for (int e = 0; e < 2; ++e) {
+      end[e] = corners[0];
+      for (const Vec2& p : corners) {
+        if (Distance(p, geo.inner[e]) < Distance(end[e], geo.inner[e])) end[e] = p;
+      }
+    }
+    if (RunsOn(end[0], end[1])) return true;
+  }
+  return false;
 }
 
 double CubeFormer::EdgeSupport(Vec2 a, Vec2 b) const {

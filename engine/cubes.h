@@ -149,8 +149,8 @@ struct CubeOptions {
   // covered by edgels (min_edge_support, within 1 px) beyond both of its ends, from
   // kFoldExtensionSkipPx past each end over this fraction of its length (at least
   // min_edge_px), is kept invalid, and its flap closes no cube by way 2. At 35000 cycles
-  // (docs/RESULTS.md, "Folds that run on"): clutter 33 / 56 -> 33 / 39 true / false cubes,
-  // playground 66 / 5 -> 66 / 4, playground-seq 361 / 12 -> 361 / 11; 0.2 removes fewer. 0: off.
+  // (docs/RESULTS.md, "Folds that run on"): clutter 33 / 56 -> 32 / 26 true / false cubes,
+  // playground 66 / 5 -> 66 / 4, playground-seq 361 / 12 -> 361 / 10; 0.2 removes fewer. 0: off.
   double fold_extension = 0.1;
 };
 
@@ -290,8 +290,10 @@ class CubeFormer {
   // Is there an earlier cube with at least this kind's evidence at the same vertices?
   bool Duplicate(const CubeGeometry& geo, CubeKind kind) const;
   double EdgeSupport(Vec2 a, Vec2 b) const;
-  // Way 3: does the flap's common edge run on beyond both of its ends (fold_extension)?
-  bool FoldRunsOn(const FlapGeometry& geo) const;
+  // Does the side a -> b run on as edgels beyond both ends (CubeOptions::fold_extension)?
+  bool RunsOn(Vec2 a, Vec2 b) const;
+  // Ways 2 and 3: does flap f's common edge -- merged, or either rectangle's own side -- run on?
+  bool FoldRunsOn(const RectangleStore& rects, const FlapStore& flaps, FlapId f) const;
   // How step-like the brightness across segment a-b is (CubeOptions::min_edge_step), -1
   // without a gradient or inside kEdgeStepReachPx of the border all along; `contrast`: the
   // profile's summed magnitudes per sample. FlapEdgeStep: over the flap's seven edges,
