@@ -115,6 +115,21 @@ int UnmaskedCubes(const GestaltTree& t) {
   return n;
 }
 
+// The whole tree on `img` for kManyCycles: its unmasked two-face cubes.
+int UnmaskedTwoFaceCubes(const cv::Mat& img, const GestaltOptions& o) {
+  LowLevelFrame frame;
+  RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, frame);
+  GestaltTree tree;
+  tree.Prepare(frame.lines(), frame.segments(), frame.summary(), o, nullptr, frame.edge_map());
+  tree.Run(Budget::Cycles(kManyCycles));
+  int n = 0;
+  for (uint32_t i = 0; i < tree.cubes().Size(); ++i) {
+    const CubeId id(i);
+    n += !tree.cubes().masked(id) && tree.cubes().kind(id) == CubeKind::kTwoFaces ? 1 : 0;
+  }
+  return n;
+}
+
 template <typename Store>
 void ExpectColumnsInSync(const Store& store) {
   for (const std::size_t s : store.ColumnSizes()) EXPECT_EQ(s, store.Size());
@@ -254,19 +269,9 @@ TEST(GestaltTree, AFaceOnBoxWithAThinTopGivesATwoFaceCube) {
   FillPolygon(img, {{260, 190}, {380, 190}, {380, 300}, {260, 300}}, 90);   // front
   FillPolygon(img, {{261, 175}, {379, 175}, {380, 190}, {260, 190}}, 170);  // top, 15 px
   const auto two_face_cubes = [&](double thin_face_fraction) {
-    LowLevelFrame frame;
-    RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, frame);
     GestaltOptions o;
     o.flaps.thin_face_fraction = thin_face_fraction;
-    GestaltTree tree;
-    tree.Prepare(frame.lines(), frame.segments(), frame.summary(), o, nullptr, frame.edge_map());
-    tree.Run(Budget::Cycles(kManyCycles));
-    int n = 0;
-    for (uint32_t i = 0; i < tree.cubes().Size(); ++i) {
-      const CubeId id(i);
-      n += !tree.cubes().masked(id) && tree.cubes().kind(id) == CubeKind::kTwoFaces ? 1 : 0;
-    }
-    return n;
+    return UnmaskedTwoFaceCubes(img, o);
   };
   EXPECT_EQ(two_face_cubes(0), 0);
   EXPECT_EQ(two_face_cubes(FlapOptions{}.thin_face_fraction), 1);
@@ -285,19 +290,9 @@ TEST(GestaltTree, AFoldThatRunsOnGivesNoTwoFaceCube) {
     return img;
   };
   const auto two_face_cubes = [&](const cv::Mat& img, double fold_extension) {
-    LowLevelFrame frame;
-    RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, frame);
     GestaltOptions o;
     o.cubes.fold_extension = fold_extension;
-    GestaltTree tree;
-    tree.Prepare(frame.lines(), frame.segments(), frame.summary(), o, nullptr, frame.edge_map());
-    tree.Run(Budget::Cycles(kManyCycles));
-    int n = 0;
-    for (uint32_t i = 0; i < tree.cubes().Size(); ++i) {
-      const CubeId id(i);
-      n += !tree.cubes().masked(id) && tree.cubes().kind(id) == CubeKind::kTwoFaces ? 1 : 0;
-    }
-    return n;
+    return UnmaskedTwoFaceCubes(img, o);
   };
   const double on = CubeOptions{}.fold_extension;
   EXPECT_GE(two_face_cubes(image(false), on), 1);
