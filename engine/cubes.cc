@@ -43,8 +43,8 @@ int Evidence(CubeKind k) {
 
 CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
                          const std::array<uint32_t, 3>& flaps, uint32_t closing_l,
-                         double parallelity, double ratio, double sig, bool valid,
-                         double edge_step) {
+                         double parallelity, double ratio, double sig, bool valid, double edge_step,
+                         bool fold_runs_on) {
   const CubeId id(Size());
   kind_.push_back(kind);
   geo_.push_back(geo);
@@ -55,6 +55,7 @@ CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
   sig_.push_back(static_cast<float>(sig));
   edge_step_.push_back(static_cast<float>(edge_step));
   valid_.push_back(valid ? 1 : 0);
+  fold_runs_on_.push_back(fold_runs_on ? 1 : 0);
   Vec2 c{0, 0};
   for (int k = 1; k <= 6; ++k) c = c + geo.v[k] * (1.0 / 6);
   double r = 0;
@@ -79,6 +80,7 @@ void CubeStore::Reserve(std::size_t n) {
   closing_l_.reserve(n);
   for (auto* c : {&parallelity_, &ratio_, &sig_, &edge_step_, &radius_}) c->reserve(n);
   valid_.reserve(n);
+  fold_runs_on_.reserve(n);
   centre_.reserve(n);
   masked_by_.reserve(n);
   claimed_by_.reserve(n);
@@ -94,6 +96,7 @@ void CubeStore::Clear() {
   sig_.clear();
   edge_step_.clear();
   valid_.clear();
+  fold_runs_on_.clear();
   centre_.clear();
   radius_.clear();
   masked_by_.clear();
@@ -329,7 +332,8 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
       const bool stepped = step < 0 || step >= options_.min_edge_step;
       const bool valid = stepped && !fold_runs_on;
       created.push_back(store_.Append(CubeKind::kTwoFaces, two, {f.value, kNone, kNone}, kNone, 0,
-                                      1, options_.two_face_weight * flaps.sig(f), valid, step));
+                                      1, options_.two_face_weight * flaps.sig(f), valid, step,
+                                      fold_runs_on));
     }
   }
   // Way 2 (reference 8.2: only when no 3-flap cube exists): candidates for a closing corner --

@@ -184,10 +184,11 @@ class CubeStore {
   void Clear();  // keeps the columns' capacity
   void Reserve(std::size_t cubes);
   // `edge_step`: for kTwoFaces, the flap's EdgeStep (CubeOptions::min_edge_step); -1: not
-  // measured.
+  // measured. `fold_runs_on`: for kTwoFaces, the flap's fold runs on (CubeOptions::
+  // fold_extension), which keeps the cube invalid.
   CubeId Append(CubeKind kind, const CubeGeometry& geo, const std::array<uint32_t, 3>& flaps,
                 uint32_t closing_l, double parallelity, double ratio, double sig, bool valid,
-                double edge_step = -1);
+                double edge_step = -1, bool fold_runs_on = false);
   uint32_t Size() const { return static_cast<uint32_t>(kind_.size()); }
   CubeKind kind(CubeId c) const { return kind_[c.value]; }
   const CubeGeometry& geometry(CubeId c) const { return geo_[c.value]; }
@@ -198,6 +199,7 @@ class CubeStore {
   float ratio(CubeId c) const { return ratio_[c.value]; }
   float sig(CubeId c) const { return sig_[c.value]; }
   float edge_step(CubeId c) const { return edge_step_[c.value]; }
+  bool fold_runs_on(CubeId c) const { return fold_runs_on_[c.value] != 0; }
   // Passed the geometry tests (8.3; a two-face cube: the edge step, CubeOptions::min_edge_step,
   // and a fold that ends, CubeOptions::fold_extension); invalid cubes are kept but masked.
   bool valid(CubeId c) const { return valid_[c.value] != 0; }
@@ -212,10 +214,10 @@ class CubeStore {
   // Convex hull of the 7 visible and the hidden vertex: the cuboid's silhouette.
   std::vector<Vec2> Outline(CubeId c) const;
   std::vector<std::size_t> ColumnSizes() const {
-    return {kind_.size(),        geo_.size(),    flaps_.size(),  closing_l_.size(),
-            parallelity_.size(), ratio_.size(),  sig_.size(),    edge_step_.size(),
-            valid_.size(),       centre_.size(), radius_.size(), masked_by_.size(),
-            claimed_by_.size()};
+    return {kind_.size(),        geo_.size(),          flaps_.size(),  closing_l_.size(),
+            parallelity_.size(), ratio_.size(),        sig_.size(),    edge_step_.size(),
+            valid_.size(),       fold_runs_on_.size(), centre_.size(), radius_.size(),
+            masked_by_.size(),   claimed_by_.size()};
   }
 
  private:
@@ -225,7 +227,7 @@ class CubeStore {
   std::vector<std::array<uint32_t, 3>> flaps_;
   std::vector<uint32_t> closing_l_;
   std::vector<float> parallelity_, ratio_, sig_, edge_step_;
-  std::vector<uint8_t> valid_;
+  std::vector<uint8_t> valid_, fold_runs_on_;
   std::vector<Vec2> centre_;
   std::vector<float> radius_;
   std::vector<uint32_t> masked_by_;

@@ -298,6 +298,21 @@ TEST(GestaltTree, AFoldThatRunsOnGivesNoTwoFaceCube) {
   EXPECT_GE(two_face_cubes(image(false), on), 1);
   EXPECT_EQ(two_face_cubes(image(true), on), 0);
   EXPECT_GE(two_face_cubes(image(true), 0), 1);
+  // The store says why: every two-face cube it marks is invalid, and the grid line marks one.
+  LowLevelFrame frame;
+  RunLowLevelSerial(ViewOfMat(image(true)), LowLevelOptions{}, frame);
+  GestaltTree tree;
+  tree.Prepare(frame.lines(), frame.segments(), frame.summary(), GestaltOptions{}, nullptr,
+               frame.edge_map());
+  tree.Run(Budget::Cycles(kManyCycles));
+  int marked = 0;
+  for (uint32_t i = 0; i < tree.cubes().Size(); ++i) {
+    const CubeId id(i);
+    if (!tree.cubes().fold_runs_on(id)) continue;
+    ++marked;
+    EXPECT_FALSE(tree.cubes().valid(id));
+  }
+  EXPECT_GE(marked, 1);
 }
 
 // The same two faces as thin dark lines painted on a flat floor (a tiled floor's grout): the
