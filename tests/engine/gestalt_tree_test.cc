@@ -334,8 +334,9 @@ TEST(GestaltTree, PaintedLinesGiveNoTwoFaceCube) {
       if (tree.cubes().kind(id) != CubeKind::kTwoFaces) continue;
       if (min_edge_step > 0) {
         EXPECT_GE(tree.cubes().edge_step(id), 0);  // measured
-        // Invalid exactly when the flap's edges are not steps enough.
-        EXPECT_EQ(tree.cubes().valid(id), tree.cubes().edge_step(id) >= min_edge_step);
+        // Invalid exactly when the flap's edges are not steps enough (or its fold runs on).
+        EXPECT_EQ(tree.cubes().valid(id),
+                  tree.cubes().edge_step(id) >= min_edge_step && !tree.cubes().fold_runs_on(id));
       }
       two_faces += tree.cubes().masked(id) ? 0 : 1;
     }
