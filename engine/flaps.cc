@@ -72,16 +72,6 @@ void FlapStore::MaskNew(uint32_t k) {
   }
 }
 
-namespace {
-
-// The angle of `v` from the image's x axis (`from_vertical`: from its y axis), in [0, pi / 2].
-double Tilt(Vec2 v, bool from_vertical) {
-  const double ax = std::abs(v.x), ay = std::abs(v.y);
-  return from_vertical ? std::atan2(ax, ay) : std::atan2(ay, ax);
-}
-
-}  // namespace
-
 bool TopSeenFromItsHeight(const FlapGeometry& geo, const FlapOptions& o) {
   if (o.thin_face_fraction <= 0) return false;
   double depth[2];
@@ -92,7 +82,7 @@ bool TopSeenFromItsHeight(const FlapGeometry& geo, const FlapOptions& o) {
   const int thin = depth[0] < depth[1] ? 0 : 1, thick = 1 - thin;
   const Vec2 edge = geo.inner[1] - geo.inner[0];
   if (depth[thin] >= o.thin_face_fraction * std::min(depth[thick], Norm(edge))) return false;
-  if (Tilt(edge, false) > o.upright_tolerance) return false;
+  if (UndirectedAngle(edge, Vec2{1, 0}) > o.upright_tolerance) return false;
   // The thin face lies above the common edge (image y grows downwards), the thick one hangs
   // from it with upright sides.
   const double edge_y = (geo.inner[0].y + geo.inner[1].y) / 2;
@@ -100,7 +90,7 @@ bool TopSeenFromItsHeight(const FlapGeometry& geo, const FlapOptions& o) {
   if (!(thin_y < edge_y)) return false;
   for (int k = 0; k < 2; ++k) {
     const Vec2 side = geo.outer[thick][k] - geo.inner[k];
-    if (side.y <= 0 || Tilt(side, true) > o.upright_tolerance) return false;
+    if (side.y <= 0 || UndirectedAngle(side, Vec2{0, 1}) > o.upright_tolerance) return false;
   }
   return true;
 }

@@ -36,6 +36,12 @@ struct Tree {
     o.lines.seed = seed;
     tree.Prepare(frame.lines(), frame.segments(), frame.summary(), o);
   }
+  // With these options and the frame's edge map (for the tests of edge evidence: edge steps,
+  // folds that run on).
+  Tree(const cv::Mat& gray, const GestaltOptions& o) {
+    RunLowLevelSerial(ViewOfMat(gray), LowLevelOptions{}, frame);
+    tree.Prepare(frame.lines(), frame.segments(), frame.summary(), o, nullptr, frame.edge_map());
+  }
   Tree(const Tree&) = delete;
   Tree& operator=(const Tree&) = delete;
   LowLevelFrame frame;
@@ -117,15 +123,13 @@ int UnmaskedCubes(const GestaltTree& t) {
 
 // The whole tree on `img` for kManyCycles: its unmasked two-face cubes.
 int UnmaskedTwoFaceCubes(const cv::Mat& img, const GestaltOptions& o) {
-  LowLevelFrame frame;
-  RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, frame);
-  GestaltTree tree;
-  tree.Prepare(frame.lines(), frame.segments(), frame.summary(), o, nullptr, frame.edge_map());
-  tree.Run(Budget::Cycles(kManyCycles));
+  Tree t(img, o);
+  t.tree.Run(Budget::Cycles(kManyCycles));
+  const CubeStore& cubes = t.tree.cubes();
   int n = 0;
-  for (uint32_t i = 0; i < tree.cubes().Size(); ++i) {
+  for (uint32_t i = 0; i < cubes.Size(); ++i) {
     const CubeId id(i);
-    n += !tree.cubes().masked(id) && tree.cubes().kind(id) == CubeKind::kTwoFaces ? 1 : 0;
+    n += !cubes.masked(id) && cubes.kind(id) == CubeKind::kTwoFaces ? 1 : 0;
   }
   return n;
 }
@@ -299,18 +303,14 @@ TEST(GestaltTree, AFoldThatRunsOnGivesNoTwoFaceCube) {
   EXPECT_EQ(two_face_cubes(image(true), on), 0);
   EXPECT_GE(two_face_cubes(image(true), 0), 1);
   // The store says why: every two-face cube it marks is invalid, and the grid line marks one.
-  LowLevelFrame frame;
-  RunLowLevelSerial(ViewOfMat(image(true)), LowLevelOptions{}, frame);
-  GestaltTree tree;
-  tree.Prepare(frame.lines(), frame.segments(), frame.summary(), GestaltOptions{}, nullptr,
-               frame.edge_map());
-  tree.Run(Budget::Cycles(kManyCycles));
+  Tree t(image(true), GestaltOptions{});
+  t.tree.Run(Budget::Cycles(kManyCycles));
   int marked = 0;
-  for (uint32_t i = 0; i < tree.cubes().Size(); ++i) {
+  for (uint32_t i = 0; i < t.tree.cubes().Size(); ++i) {
     const CubeId id(i);
-    if (!tree.cubes().fold_runs_on(id)) continue;
+    if (!t.tree.cubes().fold_runs_on(id)) continue;
     ++marked;
-    EXPECT_FALSE(tree.cubes().valid(id));
+    EXPECT_FALSE(t.tree.cubes().valid(id));
   }
   EXPECT_GE(marked, 1);
 }
@@ -321,12 +321,10 @@ TEST(GestaltTree, AFoldThatRunsOnGivesNoTwoFaceCube) {
 TEST(GestaltTree, PaintedLinesGiveNoTwoFaceCube) {
   const Vec2 c{320, 160}, down{0, 150}, left{-120, -20}, right{110, -25};
   const auto run = [&](const cv::Mat& img, double min_edge_step) {
-    LowLevelFrame frame;
-    RunLowLevelSerial(ViewOfMat(img), LowLevelOptions{}, frame);
     GestaltOptions o;
     o.cubes.min_edge_step = min_edge_step;
-    GestaltTree tree;
-    tree.Prepare(frame.lines(), frame.segments(), frame.summary(), o, nullptr, frame.edge_map());
+    Tree t(img, o);
+    GestaltTree& tree = t.tree;
     tree.Run(Budget::Cycles(kManyCycles));
     int two_faces = 0;
     for (uint32_t i = 0; i < tree.cubes().Size(); ++i) {
