@@ -330,15 +330,18 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
     if (!Duplicate(two, CubeKind::kTwoFaces)) {
       const double step = options_.min_edge_step > 0 ? FlapEdgeStep(geo) : -1;
       const bool stepped = step < 0 || step >= options_.min_edge_step;
-      const bool valid = stepped && !fold_runs_on;
+      const bool valid = stepped && !fold_runs_on &&
+                         (flaps.bent(f) || FrontShading(geo) < options_.max_front_shading);
       created.push_back(store_.Append(CubeKind::kTwoFaces, two, {f.value, kNone, kNone}, kNone, 0,
                                       1, options_.two_face_weight * flaps.sig(f), valid, step,
                                       fold_runs_on));
     }
   }
   // Way 2 (reference 8.2: only when no 3-flap cube exists): candidates for a closing corner --
-  // none when the fold runs on (CubeOptions::fold_extension).
-  if (triple || fold_runs_on) return;
+  // none when the fold runs on (CubeOptions::fold_extension), and none for a flap without a
+  // bend (a thin top seen from its height): its faces' edges leave the common edge in nearly
+  // opposite directions, and the third face predicted from them is a sliver along one side.
+  if (triple || fold_runs_on || !flaps.bent(f)) return;
   for (int k = 0; k < 2; ++k) {
     const Vec2 c = geo.inner[k], r = geo.outer[0][k], q = geo.outer[1][k];
     const Vec2 p = r + q - c;
@@ -513,6 +516,38 @@ bool CubeFormer::RunsOn(Vec2 a, Vec2 b) const {
   const double to = from + std::max(options_.min_edge_px, options_.fold_extension * length);
   return EdgeSupport(b + u * from, b + u * to) >= options_.min_edge_support &&
          EdgeSupport(a - u * from, a - u * to) >= options_.min_edge_support;
+}
+
+double CubeFormer::FrontShading(const FlapGeometry& geo) const {
+  const EdgeMapView& g = gradient_;
+  if (g.gx == nullptr || g.gy == nullptr || g.state == nullptr) return -1;
+  double depth[2];
+  for (int r = 0; r < 2; ++r) {
+    depth[r] =
+        (Distance(geo.outer[r][0], geo.inner[0]) + Distance(geo.outer[r][1], geo.inner[1])) / 2;
+  }
+  const int face = depth[0] >= depth[1] ? 0 : 1;
+  const Vec2 u = Normalized(geo.inner[1] - geo.inner[0]);
+  double along = 0, across = 0;
+  int count = 0;
+  for (const double f : kFrontShadingStations) {
+    const Vec2 a = geo.inner[0] + (geo.outer[face][0] - geo.inner[0]) * f;
+    const Vec2 b = geo.inner[1] + (geo.outer[face][1] - geo.inner[1]) * f;
+    const double len = Distance(a, b);
+    for (double t = 0.5 - kFrontShadingWidth / 2; t <= 0.5 + kFrontShadingWidth / 2;
+         t += 1.0 / std::max(len, 1.0)) {
+      const Vec2 p = a + (b - a) * t;
+      const long px = RoundToPixel(p.x), py = RoundToPixel(p.y);
+      if (px < 0 || py < 0 || px >= g.width || py >= g.height) continue;
+      const std::size_t i = static_cast<std::size_t>(py) * static_cast<std::size_t>(g.width) +
+                            static_cast<std::size_t>(px);
+      if (g.state[i] == kEdgePixelState) continue;
+      along += std::abs(g.gx[i] * u.x + g.gy[i] * u.y);
+      across += std::abs(-g.gx[i] * u.y + g.gy[i] * u.x);
+      ++count;
+    }
+  }
+  return count > 0 ? std::max(along, across) / count : -1;
 }
 
 bool CubeFormer::FoldRunsOn(const RectangleStore& rects, const FlapStore& flaps, FlapId f) const {

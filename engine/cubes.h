@@ -131,6 +131,13 @@ struct CubeOptions {
   // more on the HOPE photos (print beside the edges); 0.4 keeps them (docs/RESULTS.md, "Edge
   // steps"). 0: off.
   double min_edge_step = 0.4;
+  // Way 3, a flap without a bend (a thin top seen from its height): its thick face is a box's
+  // flat front, evenly lit, and not a standing cylinder's body, whose outline under its flat
+  // cap nests the same rectangles and which is shaded across its axis. FrontShading (the mean
+  // |gradient| along the common edge over the face's middle, edge pixels left out) at or
+  // above this keeps the two-face cube invalid: CylinderOptions::min_body_shading's bar
+  // (55, the cylinders' test of a body under a flat cap), from the other side.
+  double max_front_shading = 55.0;
   // Across classes (ClaimByCylinders): a cube of the weakest evidence (two faces, a
   // silhouette) whose box overlaps an unmasked cylinder's by this IoU or more is that
   // cylinder -- its body and cap found as two "faces", or its outline cut into six lines.
@@ -165,6 +172,12 @@ inline constexpr double kFoldExtensionSkipPx = 3.0;
 inline constexpr int kEdgeStepReachPx = 6;
 inline constexpr double kEdgeStepMiddle = 0.6;
 inline constexpr int kEdgeStepMinSamples = 4;
+
+// FrontShading samples cross lines at these fractions of the way from the common edge to the
+// face's far side, each over the middle kFrontShadingWidth of its length: the cylinders'
+// BodyShading stations and width (engine/cylinders.cc), clear of the outline's blur.
+inline constexpr double kFrontShadingStations[] = {0.25, 0.4, 0.55, 0.7};
+inline constexpr double kFrontShadingWidth = 0.6;
 
 enum class CubeKind : uint8_t { kThreeFlaps = 0, kClosedFlap = 1, kTwoFaces = 2, kSilhouette = 3 };
 // How much a kind has seen: three rectangles (2) > a flap closed by a corner (1) > two faces
@@ -296,6 +309,9 @@ class CubeFormer {
   bool RunsOn(Vec2 a, Vec2 b) const;
   // Ways 2 and 3: does flap f's common edge -- merged, or either rectangle's own side -- run on?
   bool FoldRunsOn(const RectangleStore& rects, const FlapStore& flaps, FlapId f) const;
+  // The mean |gradient| along the common edge over the middle of the flap's thicker face
+  // (CubeOptions::max_front_shading); -1 without a gradient or samples.
+  double FrontShading(const FlapGeometry& geo) const;
   // How step-like the brightness across segment a-b is (CubeOptions::min_edge_step), -1
   // without a gradient or inside kEdgeStepReachPx of the border all along; `contrast`: the
   // profile's summed magnitudes per sample. FlapEdgeStep: over the flap's seven edges,

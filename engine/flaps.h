@@ -64,6 +64,15 @@ struct FlapOptions {
   // clutter 32 / 51 -> 33 / 56. 0: off.
   double thin_face_fraction = 0.3;
   double upright_tolerance = 0.3490658503988659;  // 20 deg
+  // Decision: a thin top found inside a larger rectangle (NestedThinTop). Seen from about its
+  // height, a box's silhouette is its front face and its thin top together, one rectangle
+  // around the front's: the two share the bottom corners, the front's sides run straight
+  // on (within min_bend) into the larger one's, and the strip between the front's top side
+  // and the larger one's is the top face. When its sides are a few pixels long, no line is
+  // fitted to them and the top has no closure of its own; the larger rectangle's closure
+  // holds its far edge and sides. Such a pair makes a flap of the front and the strip when
+  // TopSeenFromItsHeight holds for it. false: off.
+  bool nested_tops = true;
 };
 
 // Corner layout of a flap: inner[0], inner[1] are the merged ends of the shared edge;
@@ -77,24 +86,33 @@ struct FlapGeometry {
 // height (FlapOptions::thin_face_fraction)?
 bool TopSeenFromItsHeight(const FlapGeometry& geo, const FlapOptions& options);
 
+// Is `inner` a face inside `outer` with a thin strip of `outer` on top of it
+// (FlapOptions::nested_tops)? Then `geo` is the flap of the face (outer[0]) and the strip
+// (outer[1]) and `mean_gap` the mean distance of the two rectangles' shared corners.
+bool NestedThinTop(const std::array<Vec2, 4>& inner, const std::array<Vec2, 4>& outer,
+                   const FlapOptions& options, FlapGeometry& geo, double& mean_gap);
+
 class FlapStore {
  public:
   void Clear();  // keeps the columns' capacity
   void Reserve(std::size_t flaps);
+  // bent: the faces' edges bend at the common edge (FlapOptions::min_bend); false for a thin
+  // top seen from its height (TopSeenFromItsHeight, NestedThinTop).
   FlapId Append(RectangleId a, RectangleId b, const FlapGeometry& geo, double mean_gap, double sig,
-                const RectangleStore& rects);
+                bool bent, const RectangleStore& rects);
   uint32_t Size() const { return static_cast<uint32_t>(rect_.size()); }
   RectangleId rectangle(FlapId f, int k) const { return rect_[f.value][k]; }
   const FlapGeometry& geometry(FlapId f) const { return geo_[f.value]; }
   float mean_gap(FlapId f) const { return mean_gap_[f.value]; }
   float sig(FlapId f) const { return sig_[f.value]; }
+  bool bent(FlapId f) const { return bent_[f.value] != 0; }
   FlapId masked_by(FlapId f) const { return FlapId(masked_by_[f.value]); }
   bool masked(FlapId f) const { return masked_by_[f.value] != FlapId::kInvalid; }
   // The flap's outline: convex hull of its 6 corners.
   std::vector<Vec2> Outline(FlapId f) const;
   std::vector<std::size_t> ColumnSizes() const {
-    return {rect_.size(),        geo_.size(),         mean_gap_.size(), sig_.size(),
-            rect_centre_.size(), rect_radius_.size(), masked_by_.size()};
+    return {rect_.size(), geo_.size(),         mean_gap_.size(),    sig_.size(),
+            bent_.size(), rect_centre_.size(), rect_radius_.size(), masked_by_.size()};
   }
 
  private:
@@ -102,6 +120,7 @@ class FlapStore {
   std::vector<std::array<RectangleId, 2>> rect_;
   std::vector<FlapGeometry> geo_;
   std::vector<float> mean_gap_, sig_;
+  std::vector<uint8_t> bent_;
   std::vector<std::array<Vec2, 2>> rect_centre_;
   std::vector<std::array<float, 2>> rect_radius_;
   std::vector<uint32_t> masked_by_;

@@ -281,6 +281,71 @@ TEST(GestaltTree, AFaceOnBoxWithAThinTopGivesATwoFaceCube) {
   EXPECT_EQ(two_face_cubes(FlapOptions{}.thin_face_fraction), 1);
 }
 
+TEST(FlapFormer, AFaceInsideItsSilhouetteBelowAThinStripMakesAFlap) {
+  const auto quad = [](double x0, double y0, double x1, double y1) {
+    return std::array<Vec2, 4>{Vec2{x0, y0}, Vec2{x1, y0}, Vec2{x1, y1}, Vec2{x0, y1}};
+  };
+  const FlapOptions o;
+  const auto front = quad(300, 200, 400, 290);
+  FlapGeometry geo;
+  double gap = -1;
+  ASSERT_TRUE(NestedThinTop(front, quad(300, 188, 400, 290), o, geo, gap));
+  // The common edge is the front's top side; the strip's far corners are the silhouette's.
+  EXPECT_NEAR(geo.inner[0].y, 200, 1e-9);
+  EXPECT_NEAR(geo.inner[1].y, 200, 1e-9);
+  EXPECT_NEAR(std::abs(geo.inner[0].x - geo.inner[1].x), 100, 1e-9);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(geo.outer[0][k].y, 290, 1e-9);
+    EXPECT_NEAR(geo.outer[1][k].y, 188, 1e-9);
+    EXPECT_NEAR(geo.outer[1][k].x, geo.inner[k].x, 1e-9);
+  }
+  EXPECT_NEAR(gap, 0, 1e-9);
+  // The silhouette's corners in the other sense and from another start: the same flap.
+  const auto outer = quad(300, 188, 400, 290);
+  EXPECT_TRUE(NestedThinTop(front, {outer[2], outer[1], outer[0], outer[3]}, o, geo, gap));
+  EXPECT_FALSE(NestedThinTop(front, quad(300, 160, 400, 290), o, geo, gap));  // not thin
+  EXPECT_FALSE(NestedThinTop(front, quad(300, 200, 400, 302), o, geo, gap));  // strip below
+  EXPECT_FALSE(NestedThinTop(front, quad(300, 199, 400, 290), o, geo, gap));  // no strip
+  EXPECT_FALSE(NestedThinTop(quad(300, 188, 400, 290), front, o, geo, gap));  // face outside
+  // The silhouette's sides bend away from the face's (6 deg): two faces side by side.
+  EXPECT_FALSE(NestedThinTop(
+      front, {Vec2{290, 188}, Vec2{410, 188}, Vec2{400, 290}, Vec2{300, 290}}, o, geo, gap));
+  FlapOptions off;
+  off.nested_tops = false;
+  EXPECT_FALSE(NestedThinTop(front, quad(300, 188, 400, 290), off, geo, gap));
+}
+
+// A face-on box whose top is a 6 px strip: its sides are too short for lines
+// (LineOptions::min_length_px), so the top has no closure of its own, but the box's
+// silhouette holds it (FlapOptions::nested_tops). A standing cylinder's outline under its
+// flat cap nests the same way; its body is shaded across (CubeOptions::max_front_shading).
+// (The front is 40 px high: the silhouette's corners must lie further from the front's than
+// RectangleOptions' duplicate tolerance, a tenth of the shortest side.)
+TEST(GestaltTree, AFaceOnBoxWhoseTopIsTooThinForLinesGivesATwoFaceCube) {
+  const auto image = [](bool shaded) {
+    cv::Mat img = FlatImage({640, 480}, 40);
+    FillPolygon(img, {{260, 190}, {380, 190}, {380, 230}, {260, 230}}, 90);  // front
+    if (shaded) {  // 0.7 grey levels per pixel across, as a lit cylinder's body
+      for (int x = 261; x < 380; ++x) {
+        cv::line(img, {x, 191}, {x, 229}, cv::Scalar(50 + (x - 260) * 0.7), 1);
+      }
+    }
+    FillPolygon(img, {{260, 184}, {380, 184}, {380, 190}, {260, 190}}, 170);  // top, 6 px
+    return img;
+  };
+  const auto two_face_cubes = [&](bool shaded, bool nested_tops, double max_front_shading) {
+    GestaltOptions o;
+    o.flaps.nested_tops = nested_tops;
+    o.cubes.max_front_shading = max_front_shading;
+    return UnmaskedTwoFaceCubes(image(shaded), o);
+  };
+  const double bar = CubeOptions{}.max_front_shading;
+  EXPECT_EQ(two_face_cubes(false, false, bar), 0);
+  EXPECT_EQ(two_face_cubes(false, true, bar), 1);
+  EXPECT_EQ(two_face_cubes(true, true, bar), 0);
+  EXPECT_EQ(two_face_cubes(true, true, 1e9), 1);
+}
+
 // Two faces on a floor whose grid line (drawn as a thin light line) runs on from both ends of
 // their common edge: a fold between a cuboid's faces ends there (CubeOptions::fold_extension).
 // Without the grid line the same faces keep their two-face cube.
