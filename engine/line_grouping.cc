@@ -17,6 +17,10 @@ constexpr double kPi = 3.14159265358979323846;
 // Reference 4.4: sig = max(-ln acc, 1e-6); a zero angle is replaced by 0.0015625 rad.
 constexpr double kMinSig = 1e-6;
 constexpr double kMinAngle = 0.0015625;
+// CreateT's ordinary junction: the corner from the end tangents may differ from the pole
+// tangent's meeting with the bar line (which is under min_bar_px from the bar's end) by the
+// lines' fitting noise, a fraction of a pixel.
+constexpr double kBarBehindSlackPx = 0.5;
 // Integer direction resolution of search lines: directions are scaled to this many units
 // before Bresenham, so a search line follows its float direction to 1/1024 rad.
 constexpr double kDirectionScale = 1024.0;
@@ -586,7 +590,7 @@ void LineGrouper::Classify(SearchLineId growing, SearchLineId hit) {
   OrdinaryJunction(i, ei, j, ej);
 }
 
-void LineGrouper::OrdinaryJunction(uint32_t i, int ei, uint32_t j, int ej) {
+void LineGrouper::OrdinaryJunction(uint32_t i, int ei, uint32_t j, int ej, double j_behind_px) {
   const Vec a = Dir(i), b = Dir(j);
   const double angle = std::acos(std::min(1.0, std::abs(a.x * b.x + a.y * b.y)));
   if (angle < options_.collinear_angle) {
@@ -598,7 +602,7 @@ void LineGrouper::OrdinaryJunction(uint32_t i, int ei, uint32_t j, int ej) {
       CreateCollinearity(i, ei, j, ej, true);
     }
   } else {
-    CreateL(i, ei, j, ej, true);
+    CreateL(i, ei, j, ej, true, j_behind_px);
   }
 }
 
@@ -745,7 +749,7 @@ void LineGrouper::CreateApex(uint32_t i, int ei, uint32_t j, int ej) {
   Inform(JunctionType::kApex, id.value);
 }
 
-bool LineGrouper::CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform) {
+bool LineGrouper::CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform, double j_behind_px) {
   const Vec ti = Tangent(i, ei), tj = Tangent(j, ej);
   const double denom = Cross(ti.x, ti.y, tj.x, tj.y);
   // 4.3: tangents must not be parallel; no junction yet between the two at this end.
@@ -757,7 +761,8 @@ bool LineGrouper::CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform) {
   const double si = Cross(rx, ry, tj.x, tj.y) / denom;
   const double sj = Cross(rx, ry, ti.x, ti.y) / denom;
   // Quirk 2: the corner must lie in front of both ends (up to max_behind_px).
-  if (si < -options_.max_behind_px || sj < -options_.max_behind_px) return false;
+  const double behind_j = j_behind_px >= 0 ? j_behind_px : options_.max_behind_px;
+  if (si < -options_.max_behind_px || sj < -behind_j) return false;
   const double cx = pi.x + si * ti.x, cy = pi.y + si * ti.y;
   // Arms: line i is the RIGHT arm if cross(bisector, -t_i) < 0 (4.4).
   double bx = -ti.x - tj.x, by = -ti.y - tj.y;
@@ -861,8 +866,13 @@ void LineGrouper::CreateT(uint32_t pole_original, int pole_end, uint32_t bar_ori
     }
   }
   // The bar would be too short: an ordinary junction at the bar's nearer end (4.1 step 4).
+  // Decision: the bar runs on past the corner by up to min_bar_px, so the corner may lie
+  // that far behind the bar's end (quirk 2's max_behind_px would refuse a corner that a
+  // slightly overshooting edge, such as a box side fitted a few px past its top's fold,
+  // makes; the pole's end keeps max_behind_px).
   const int bar_end = b < len / 2 ? 0 : 1;
-  OrdinaryJunction(pole, pole_end, bar, bar_end);
+  OrdinaryJunction(pole, pole_end, bar, bar_end,
+                   std::max(options_.max_behind_px, options_.min_bar_px + kBarBehindSlackPx));
 }
 
 uint32_t LineGrouper::Split(uint32_t piece, uint32_t edgel) {

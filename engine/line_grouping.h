@@ -11,7 +11,8 @@
 // Decisions where the reference is weak (each marked in the .cc):
 // - normals are as long as their line (L2), tangents run to the image border (L0/L1);
 // - an L-junction must not lie more than LineGroupingOptions::max_behind_px behind either end
-//   (the reference's commented-out rule; quirk 2);
+//   (the reference's commented-out rule; quirk 2), except a T candidate's bar, which may run
+//   on past the corner by up to min_bar_px (its piece beyond would be too short for a T);
 // - the colour factor of L-junctions and collinearities (4.4, quirk 10) on grey levels: the
 //   chance that two random grey levels lie within col of each other, 2 col / 256, where the
 //   reference takes the chance for two RGB colours; side greys are sampled as the reference
@@ -232,9 +233,10 @@ class LineGrouper {
   // Junctions.
   void Classify(SearchLineId growing, SearchLineId hit);
   bool CreateCollinearity(uint32_t i, int ei, uint32_t j, int ej, bool inform);
-  bool CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform);
+  // j_behind_px: how far the corner may lie behind j's end (default max_behind_px).
+  bool CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform, double j_behind_px = -1);
   void CreateT(uint32_t pole_original, int pole_end, uint32_t bar_original);
-  void OrdinaryJunction(uint32_t i, int ei, uint32_t j, int ej);
+  void OrdinaryJunction(uint32_t i, int ei, uint32_t j, int ej, double j_behind_px = -1);
   void CreateE(SearchLineId ellipse_line, SearchLineId line);
   void CreateApex(uint32_t i, int ei, uint32_t j, int ej);
   uint32_t Split(uint32_t piece, uint32_t edgel);

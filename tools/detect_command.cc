@@ -196,6 +196,8 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.lines.max_ejunction_gap = v; }},
     {"ejunctions.max_behind",
      [](StreamOptions& o, double v) { o.gestalts.lines.max_ejunction_behind = v; }},
+    {"junctions.max_behind_px",
+     [](StreamOptions& o, double v) { o.gestalts.lines.max_behind_px = v; }},
     {"junctions.grey_factor",
      [](StreamOptions& o, double v) { o.gestalts.lines.grey_factor = v != 0; }},
     {"junctions.min_grey_factor",

@@ -360,6 +360,35 @@ TEST(LineGrouper, LineEndingBelowAnotherGivesATJunctionAndASplit) {
   }
 }
 
+// A dark block whose top-left corner is notched: its left side runs up 4 px past the row of
+// its top edge, whose line starts 6 px to the right (the notch's own edges are too short for
+// lines). The top line's tangent meets the left side 4 px below its end.
+cv::Mat NotchedBlock() {
+  cv::Mat image = DrawFilledRectangle(cv::Size(400, 300), {100, 100, 200, 100}, 200, 50, true);
+  const cv::Mat notch = DrawFilledRectangle(cv::Size(400, 300), {106, 90, 214, 14}, 0, 255, true);
+  cv::max(image, notch, image);
+  return image;
+}
+
+// Such a corner is too close to the side's end for a T (the bar beyond it would be under
+// min_bar_px), so it is an L at the side's end (reference 4.1 step 4), although the corner
+// lies behind that end by more than max_behind_px: the side may run on past it by up to
+// min_bar_px.
+TEST(LineGrouper, ALineThatOvershootsACornerByLessThanABarGivesAnLJunction) {
+  LineGroupingOptions o;
+  o.min_bar_px = 6;
+  Grouping g(NotchedBlock(), o);
+  g.grouper.Run(Budget::Cycles(kManyCycles));
+  ExpectValidOutput(g.grouper, g.frame.lines().Size());
+  EXPECT_EQ(g.grouper.t_junctions().Size(), 0u);
+  const LJunctionStore& l = g.grouper.l_junctions();
+  double best = std::numeric_limits<double>::infinity();
+  for (uint32_t i = 0; i < l.Size(); ++i) {
+    best = std::min(best, Distance({l.x(LJunctionId(i)), l.y(LJunctionId(i))}, {100, 104}));
+  }
+  EXPECT_LE(best, kCornerTolerancePx) << l.Size() << " L-junctions";
+}
+
 // Three posts under one band: the band's line is split three times, so some split falls on
 // a piece that already ends at an earlier T.
 cv::Mat PostsUnderBand() {
