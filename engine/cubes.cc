@@ -8,6 +8,8 @@
 namespace gestalt {
 
 namespace {
+// MaskNew clips one cube outline (at most 8 vertices) by another: 8 + 8.
+constexpr std::size_t kCubeClipVertices = 16;
 constexpr uint32_t kNone = 0xFFFFFFFFu;
 constexpr int kEllipseSamples = 32;      // way 5: points of an ellipse tested against a hexagon
 constexpr double kEllipseSlackPx = 1.5;  // ... taken this far inside it
@@ -62,6 +64,20 @@ CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
   for (int k = 1; k <= 6; ++k) r = std::max(r, Distance(c, geo.v[k]));
   centre_.push_back(c);
   radius_.push_back(static_cast<float>(r));
+  std::array<Vec2, 8> points = geo.v;
+  std::array<Vec2, 16> hull{};
+  const std::size_t n = ConvexHullInto(points, hull);
+  std::array<Vec2, 8> kept{};
+  double reach = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    kept[k] = hull[k];
+    reach = std::max(reach, Distance(c, hull[k]));
+  }
+  hull_.push_back(kept);
+  hull_size_.push_back(static_cast<uint8_t>(n));
+  hull_area_.push_back(static_cast<float>(
+      n >= 3 ? std::abs(PolygonArea(std::span<const Vec2>(kept.data(), n))) : 0.0));
+  hull_radius_.push_back(static_cast<float>(reach));
   masked_by_.push_back(CubeId::kInvalid);
   claimed_by_.push_back(CubeId::kInvalid);
   MaskNew(id.value);
@@ -78,7 +94,12 @@ void CubeStore::Reserve(std::size_t n) {
   geo_.reserve(n);
   flaps_.reserve(n);
   closing_l_.reserve(n);
-  for (auto* c : {&parallelity_, &ratio_, &sig_, &edge_step_, &radius_}) c->reserve(n);
+  for (auto* c :
+       {&parallelity_, &ratio_, &sig_, &edge_step_, &radius_, &hull_area_, &hull_radius_}) {
+    c->reserve(n);
+  }
+  hull_.reserve(n);
+  hull_size_.reserve(n);
   valid_.reserve(n);
   fold_runs_on_.reserve(n);
   centre_.reserve(n);
@@ -99,6 +120,10 @@ void CubeStore::Clear() {
   fold_runs_on_.clear();
   centre_.clear();
   radius_.clear();
+  hull_.clear();
+  hull_size_.clear();
+  hull_area_.clear();
+  hull_radius_.clear();
   masked_by_.clear();
   claimed_by_.clear();
 }
@@ -109,10 +134,20 @@ void CubeStore::MaskNew(uint32_t k) {
     const int ea = Evidence(kind_[a]), eb = Evidence(kind_[b]);
     return ea != eb ? ea > eb : sig_[a] > sig_[b];
   };
-  const auto masks = [&](uint32_t j, uint32_t i) {
-    return valid_[j] != 0 && stronger(j, i) && Distance(centre_[j], centre_[i]) < radius_[i];
-  };
+  const bool by_overlap = mask_overlap_ > 0;
   for (uint32_t i = 0; i < k; ++i) {
+    // The outlines' intersection, once per pair (0 when they cannot meet).
+    double inter = 0;
+    if (by_overlap && Distance(centre_[k], centre_[i]) < hull_radius_[k] + hull_radius_[i]) {
+      inter = ConvexIntersectionArea<kCubeClipVertices>(
+          std::span<const Vec2>(hull_[k].data(), hull_size_[k]),
+          std::span<const Vec2>(hull_[i].data(), hull_size_[i]));
+    }
+    const auto masks = [&](uint32_t j, uint32_t m) {
+      if (valid_[j] == 0 || !stronger(j, m)) return false;
+      if (!by_overlap) return Distance(centre_[j], centre_[m]) < radius_[m];
+      return Covered(m, inter) >= mask_overlap_;
+    };
     if (masks(k, i) && (masked_by_[i] == CubeId::kInvalid || stronger(k, masked_by_[i]))) {
       masked_by_[i] = k;
     }
@@ -120,6 +155,10 @@ void CubeStore::MaskNew(uint32_t k) {
       masked_by_[k] = i;
     }
   }
+}
+
+double CubeStore::Covered(uint32_t i, double intersection) const {
+  return hull_area_[i] > 0 ? intersection / hull_area_[i] : 0;
 }
 
 void ClaimByCylinders(CubeStore& cubes, CylinderStore& cylinders, std::span<const uint8_t> weak,
@@ -180,6 +219,7 @@ void CubeFormer::Prepare(const CubeOptions& options, const uint8_t* edges, int w
   width_ = width;
   height_ = height;
   store_.Clear();
+  store_.set_mask_overlap(options.mask_overlap);
   candidates_.clear();
   flap_of_pair_.Clear();
   seen_.Clear();

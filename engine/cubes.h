@@ -75,6 +75,14 @@ struct CubeOptions {
   double max_ratio = 5.0;
   // sig divides by 2 parallelity; a drawn cube can be exactly parallel (0.05 rad ~ 3 deg).
   double min_parallelity = 0.05;
+  // Masking (decision beyond the reference, which masks cube i by a stronger j whose centre
+  // lies within i's radius): j masks i when j's outline covers at least this fraction of
+  // i's. A box half hidden behind another, or standing on top of it, has its centre within
+  // the other's radius, though the two outlines meet along an edge only; a weaker hypothesis
+  // of the same box (one of its faces, a sliver, a duplicate) lies mostly inside the
+  // stronger one. 0.3 from the cube outputs of the three synthetic sets at 50 ms,
+  // re-masked offline (docs/RESULTS.md, "Masking by overlap"). 0: the reference's rule.
+  double mask_overlap = 0.3;
   // Reference 8.1: hidden-vertex prediction scale (perspective shortening).
   double hidden_shortening = 0.9;
   // Corners of different faces closer than this fraction of the shortest face side (or
@@ -134,9 +142,10 @@ struct CubeOptions {
   // Way 3, a flap without a bend (a thin top seen from its height): its thick face is a box's
   // flat front, evenly lit, and not a standing cylinder's body, whose outline under its flat
   // cap nests the same rectangles and which is shaded across its axis. FrontShading (the mean
-  // |gradient| along the common edge over the face's middle, edge pixels left out) at or
-  // above this keeps the two-face cube invalid: CylinderOptions::min_body_shading's bar
-  // (55, the cylinders' test of a body under a flat cap), from the other side.
+  // |gradient| over the face's middle, edge pixels left out, along the common edge or across
+  // it, whichever is larger: a lying cylinder seen along its axis shades across) at or above
+  // this keeps the two-face cube invalid: CylinderOptions::min_body_shading's bar (55, the
+  // cylinders' test of a body under a flat cap), from the other side.
   double max_front_shading = 55.0;
   // Across classes (ClaimByCylinders): a cube of the weakest evidence (two faces, a
   // silhouette) whose box overlaps an unmasked cylinder's by this IoU or more is that
@@ -196,6 +205,8 @@ class CubeStore {
  public:
   void Clear();  // keeps the columns' capacity
   void Reserve(std::size_t cubes);
+  // CubeOptions::mask_overlap for the cubes appended from now on (0: the reference's rule).
+  void set_mask_overlap(double overlap) { mask_overlap_ = overlap; }
   // `edge_step`: for kTwoFaces, the flap's EdgeStep (CubeOptions::min_edge_step); -1: not
   // measured. `fold_runs_on`: for kTwoFaces, the flap's fold runs on (CubeOptions::
   // fold_extension), which keeps the cube invalid.
@@ -204,6 +215,10 @@ class CubeStore {
                 double edge_step = -1, bool fold_runs_on = false);
   uint32_t Size() const { return static_cast<uint32_t>(kind_.size()); }
   CubeKind kind(CubeId c) const { return kind_[c.value]; }
+  // The mean of the 6 outline vertices and their largest distance from it (the reference's
+  // masking test, CubeOptions::mask_overlap 0).
+  Vec2 centre(CubeId c) const { return centre_[c.value]; }
+  float radius(CubeId c) const { return radius_[c.value]; }
   const CubeGeometry& geometry(CubeId c) const { return geo_[c.value]; }
   // Flaps used (way 2: one flap, the other two entries invalid).
   uint32_t flap(CubeId c, int k) const { return flaps_[c.value][k]; }
@@ -227,14 +242,18 @@ class CubeStore {
   // Convex hull of the 7 visible and the hidden vertex: the cuboid's silhouette.
   std::vector<Vec2> Outline(CubeId c) const;
   std::vector<std::size_t> ColumnSizes() const {
-    return {kind_.size(),        geo_.size(),          flaps_.size(),  closing_l_.size(),
-            parallelity_.size(), ratio_.size(),        sig_.size(),    edge_step_.size(),
-            valid_.size(),       fold_runs_on_.size(), centre_.size(), radius_.size(),
+    return {kind_.size(),        geo_.size(),          flaps_.size(),     closing_l_.size(),
+            parallelity_.size(), ratio_.size(),        sig_.size(),       edge_step_.size(),
+            valid_.size(),       fold_runs_on_.size(), centre_.size(),    radius_.size(),
+            hull_.size(),        hull_size_.size(),    hull_area_.size(), hull_radius_.size(),
             masked_by_.size(),   claimed_by_.size()};
   }
 
  private:
   void MaskNew(uint32_t k);
+  // The fraction of cube i's outline that an intersection of this area covers (MaskNew).
+  double Covered(uint32_t i, double intersection) const;
+  double mask_overlap_ = 0.3;  // CubeOptions::mask_overlap
   std::vector<CubeKind> kind_;
   std::vector<CubeGeometry> geo_;
   std::vector<std::array<uint32_t, 3>> flaps_;
@@ -243,6 +262,10 @@ class CubeStore {
   std::vector<uint8_t> valid_, fold_runs_on_;
   std::vector<Vec2> centre_;
   std::vector<float> radius_;
+  // The outline (convex hull of the 8 vertices), its area and its reach from centre_.
+  std::vector<std::array<Vec2, 8>> hull_;
+  std::vector<uint8_t> hull_size_;
+  std::vector<float> hull_area_, hull_radius_;
   std::vector<uint32_t> masked_by_;
   std::vector<uint32_t> claimed_by_;
 };
@@ -309,8 +332,9 @@ class CubeFormer {
   bool RunsOn(Vec2 a, Vec2 b) const;
   // Ways 2 and 3: does flap f's common edge -- merged, or either rectangle's own side -- run on?
   bool FoldRunsOn(const RectangleStore& rects, const FlapStore& flaps, FlapId f) const;
-  // The mean |gradient| along the common edge over the middle of the flap's thicker face
-  // (CubeOptions::max_front_shading); -1 without a gradient or samples.
+  // The mean |gradient| over the middle of the flap's thicker face, along the common edge or
+  // across it, whichever is larger (CubeOptions::max_front_shading); -1 without a gradient
+  // or samples.
   double FrontShading(const FlapGeometry& geo) const;
   // How step-like the brightness across segment a-b is (CubeOptions::min_edge_step), -1
   // without a gradient or inside kEdgeStepReachPx of the border all along; `contrast`: the

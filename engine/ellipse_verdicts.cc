@@ -42,29 +42,8 @@ std::size_t EllipsePolygon(const Ellipse& e, int n, std::span<Vec2> out) {
   return static_cast<std::size_t>(n);
 }
 
-// Area of the intersection of two convex polygons, both with positive shoelace area (image
-// coordinates: clockwise on screen), by Sutherland-Hodgman clipping of `a` by `b`'s edges.
-double ConvexIntersectionArea(std::span<const Vec2> a, std::span<const Vec2> b) {
-  Polygon in, out;
-  std::size_t n = a.size();
-  std::copy(a.begin(), a.end(), in.begin());
-  for (std::size_t j = 0; j < b.size() && n > 0; ++j) {
-    const Vec2 c1 = b[j], c2 = b[(j + 1) % b.size()], edge = c2 - c1;
-    std::size_t m = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec2 p = in[i], q = in[(i + 1) % n];
-      const double sp = Cross(edge, p - c1), sq = Cross(edge, q - c1);
-      if (sp >= 0 && m < out.size()) out[m++] = p;
-      if ((sp >= 0) != (sq >= 0) && m < out.size()) out[m++] = p + (q - p) * (sp / (sp - sq));
-    }
-    n = m;
-    std::copy(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(m), in.begin());
-  }
-  return n >= 3 ? PolygonArea(std::span<const Vec2>(in.data(), n)) : 0.0;
-}
-
 double ConvexOverlap(std::span<const Vec2> a, std::span<const Vec2> b) {
-  const double inter = ConvexIntersectionArea(a, b);
+  const double inter = ConvexIntersectionArea<kMaxClip>(a, b);
   const double uni = PolygonArea(a) + PolygonArea(b) - inter;
   return uni > 0 ? inter / uni : 0.0;
 }

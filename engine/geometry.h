@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -109,6 +110,35 @@ inline double PolygonArea(std::span<const Vec2> p) {
   double a = 0;
   for (std::size_t i = 0; i < p.size(); ++i) a += Cross(p[i], p[(i + 1) % p.size()]);
   return a / 2;
+}
+
+// The area of the intersection of two convex polygons, in either orientation
+// (Sutherland-Hodgman: `a` clipped by each edge of `b`; no allocation). kCapacity bounds the
+// clipped polygon: a's vertices plus one per edge of b (more are dropped). 0 when either has
+// fewer than 3 vertices.
+template <std::size_t kCapacity>
+double ConvexIntersectionArea(std::span<const Vec2> a, std::span<const Vec2> b) {
+  if (a.size() < 3 || b.size() < 3 || a.size() > kCapacity) return 0;
+  std::array<Vec2, kCapacity> buf[2];
+  std::size_t n = a.size();
+  std::copy(a.begin(), a.end(), buf[0].begin());
+  const double orient = PolygonArea(b) >= 0 ? 1.0 : -1.0;  // inside: the side b turns to
+  int cur = 0;
+  for (std::size_t e = 0; e < b.size() && n > 0; ++e) {
+    const Vec2 p = b[e], edge = b[(e + 1) % b.size()] - p;
+    const auto& in = buf[cur];
+    auto& out = buf[1 - cur];
+    std::size_t m = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vec2 u = in[k], v = in[(k + 1) % n];
+      const double su = orient * Cross(edge, u - p), sv = orient * Cross(edge, v - p);
+      if (su >= 0 && m < kCapacity) out[m++] = u;
+      if ((su >= 0) != (sv >= 0) && m < kCapacity) out[m++] = u + (v - u) * (su / (su - sv));
+    }
+    n = m;
+    cur = 1 - cur;
+  }
+  return n >= 3 ? std::abs(PolygonArea(std::span<const Vec2>(buf[cur].data(), n))) : 0.0;
 }
 
 }  // namespace gestalt

@@ -106,6 +106,7 @@ constexpr Setting kSettings[] = {
     {"cubes.min_edge_step", [](StreamOptions& o, double v) { o.gestalts.cubes.min_edge_step = v; }},
     {"cubes.fold_extension",
      [](StreamOptions& o, double v) { o.gestalts.cubes.fold_extension = v; }},
+    {"cubes.mask_overlap", [](StreamOptions& o, double v) { o.gestalts.cubes.mask_overlap = v; }},
     {"cubes.max_front_shading",
      [](StreamOptions& o, double v) { o.gestalts.cubes.max_front_shading = v; }},
     {"cubes.weak_cubes_claim",

@@ -507,6 +507,56 @@ TEST(GestaltTree, MaskingKeepsTheStrongerOfTwoOverlappingCubes) {
   EXPECT_FALSE(store.masked(strong));
 }
 
+TEST(Geometry, ConvexIntersectionAreaOfSquaresInEitherOrientation) {
+  const std::vector<Vec2> a = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};
+  const std::vector<Vec2> b = {{5, 2}, {15, 2}, {15, 12}, {5, 12}};
+  const std::vector<Vec2> b_reversed(b.rbegin(), b.rend());
+  const std::vector<Vec2> inside = {{2, 2}, {4, 2}, {4, 4}, {2, 4}};
+  const std::vector<Vec2> apart = {{20, 0}, {30, 0}, {30, 10}, {20, 10}};
+  const auto area = [](const std::vector<Vec2>& p, const std::vector<Vec2>& q) {
+    return ConvexIntersectionArea<16>(p, q);
+  };
+  EXPECT_NEAR(area(a, b), 40, 1e-9);
+  EXPECT_NEAR(area(a, b_reversed), 40, 1e-9);
+  EXPECT_NEAR(area(b_reversed, a), 40, 1e-9);
+  EXPECT_NEAR(area(a, inside), 4, 1e-9);
+  EXPECT_NEAR(area(inside, a), 4, 1e-9);
+  EXPECT_NEAR(area(a, apart), 0, 1e-9);
+  EXPECT_NEAR(area(a, {{0, 0}, {10, 0}}), 0, 1e-9);  // not a polygon
+}
+
+// A small box beside a big one, with its centre inside the big one's radius (the reference's
+// test) but its outline over a tenth of the big one's: a different box, not masked
+// (CubeOptions::mask_overlap). The big one's weaker copy a few px off is masked either way.
+TEST(GestaltTree, MaskingSparesABoxBesideAStrongerOne) {
+  const auto geo = [](Vec2 c, double scale) {
+    const DrawnCube k = StandardCube(c, scale);
+    CubeGeometry g = Layout(k);
+    g.v[7] = k.c + k.e[0] + k.e[1] + k.e[2];  // the hidden vertex
+    return g;
+  };
+  const uint32_t none = CubeId::kInvalid;
+  for (const double overlap : {CubeOptions{}.mask_overlap, 0.0}) {
+    CubeStore store;
+    store.set_mask_overlap(overlap);
+    const CubeId small = store.Append(CubeKind::kThreeFlaps, geo({400, 200}, 0.5), {0, 1, 2}, none,
+                                      0.1, 1.0, 900.0, true);
+    const CubeId big = store.Append(CubeKind::kTwoFaces, geo({300, 200}, 1.0), {3, none, none},
+                                    none, 0.0, 1.0, 600.0, true);
+    const CubeId copy = store.Append(CubeKind::kTwoFaces, geo({305, 203}, 1.0), {4, none, none},
+                                     none, 0.0, 1.0, 300.0, true);
+    ASSERT_LT(Distance(store.centre(small), store.centre(big)), store.radius(big));
+    EXPECT_FALSE(store.masked(small));
+    if (overlap > 0) {
+      EXPECT_FALSE(store.masked(big)) << "masked by " << store.masked_by(big).value;
+    } else {
+      EXPECT_EQ(store.masked_by(big), small);  // the reference's rule
+    }
+    EXPECT_TRUE(store.masked(copy));
+    ExpectColumnsInSync(store);
+  }
+}
+
 // Across classes: a two-face cube where a cylinder stands is that cylinder (its body and cap
 // found as two faces); a three-face cube there, or a two-face cube elsewhere, stays.
 TEST(GestaltTree, CylindersClaimTheWeakestCubesOnTheirPlace) {
