@@ -19,9 +19,10 @@
 // each pair of the 3 visible parallel edges, masked above max_parallelity; edge-length ratio
 // between directions outside [1 / max_ratio, max_ratio] masked. sig = sum of flap sigs /
 // (2 parallelity) (way 2: 3 sig(flap) / (2 parallelity)). Masking (incremental, exact): cube i
-// is masked by the strongest valid j stronger than i whose centre lies within i's radius;
-// decision: "stronger" compares Evidence() first and sig second (the reference compares sig
-// only, and builds way-2 cubes only where no way-1 cube exists).
+// is masked by the strongest valid j stronger than i whose outline covers at least
+// CubeOptions::mask_overlap of i's (decision; the reference: whose centre lies within i's
+// radius, mask_overlap 0); decision: "stronger" compares Evidence() first and sig second (the
+// reference compares sig only, and builds way-2 cubes only where no way-1 cube exists).
 //  3. Decision (beyond the reference): every flap is also a cuboid seen with two faces
 //     (kTwoFaces; its silhouette is the flap's outline), with sig = two_face_weight * sig(flap)
 //     -- below the cubes of ways 1 and 2 (which divide 3 flap sigs by 2 parallelity, a few
