@@ -85,8 +85,8 @@ CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
 }
 
 std::vector<Vec2> CubeStore::Outline(CubeId c) const {
-  const auto& v = geo_[c.value].v;
-  return ConvexHull({v.begin(), v.end()});
+  const auto& h = hull_[c.value];
+  return {h.begin(), h.begin() + hull_size_[c.value]};
 }
 
 void CubeStore::Reserve(std::size_t n) {
@@ -561,12 +561,7 @@ bool CubeFormer::RunsOn(Vec2 a, Vec2 b) const {
 double CubeFormer::FrontShading(const FlapGeometry& geo) const {
   const EdgeMapView& g = gradient_;
   if (g.gx == nullptr || g.gy == nullptr || g.state == nullptr) return -1;
-  double depth[2];
-  for (int r = 0; r < 2; ++r) {
-    depth[r] =
-        (Distance(geo.outer[r][0], geo.inner[0]) + Distance(geo.outer[r][1], geo.inner[1])) / 2;
-  }
-  const int face = depth[0] >= depth[1] ? 0 : 1;
+  const int face = FaceDepth(geo, 0) >= FaceDepth(geo, 1) ? 0 : 1;
   const Vec2 u = Normalized(geo.inner[1] - geo.inner[0]);
   double along = 0, across = 0;
   int count = 0;

@@ -117,11 +117,7 @@ void FlapStore::MaskNew(uint32_t k) {
 
 bool TopSeenFromItsHeight(const FlapGeometry& geo, const FlapOptions& o) {
   if (o.thin_face_fraction <= 0) return false;
-  double depth[2];
-  for (int r = 0; r < 2; ++r) {
-    depth[r] =
-        (Distance(geo.outer[r][0], geo.inner[0]) + Distance(geo.outer[r][1], geo.inner[1])) / 2;
-  }
+  const double depth[2] = {FaceDepth(geo, 0), FaceDepth(geo, 1)};
   const int thin = depth[0] < depth[1] ? 0 : 1, thick = 1 - thin;
   const Vec2 edge = geo.inner[1] - geo.inner[0];
   if (depth[thin] >= o.thin_face_fraction * std::min(depth[thick], Norm(edge))) return false;

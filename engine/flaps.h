@@ -82,6 +82,11 @@ struct FlapGeometry {
   std::array<std::array<Vec2, 2>, 2> outer;
 };
 
+// How deep face r of a flap is: the mean distance of its outer corners from the inner ones.
+inline double FaceDepth(const FlapGeometry& geo, int r) {
+  return (Distance(geo.outer[r][0], geo.inner[0]) + Distance(geo.outer[r][1], geo.inner[1])) / 2;
+}
+
 // Is the flap of `geo` a thin top face above an upright one, seen from about the top's
 // height (FlapOptions::thin_face_fraction)?
 bool TopSeenFromItsHeight(const FlapGeometry& geo, const FlapOptions& options);
