@@ -46,7 +46,7 @@ int Evidence(CubeKind k) {
 CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
                          const std::array<uint32_t, 3>& flaps, uint32_t closing_l,
                          double parallelity, double ratio, double sig, bool valid, double edge_step,
-                         bool fold_runs_on) {
+                         bool fold_runs_on, double front_shading) {
   const CubeId id(Size());
   kind_.push_back(kind);
   geo_.push_back(geo);
@@ -56,6 +56,7 @@ CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
   ratio_.push_back(static_cast<float>(ratio));
   sig_.push_back(static_cast<float>(sig));
   edge_step_.push_back(static_cast<float>(edge_step));
+  front_shading_.push_back(static_cast<float>(front_shading));
   valid_.push_back(valid ? 1 : 0);
   fold_runs_on_.push_back(fold_runs_on ? 1 : 0);
   Vec2 c{0, 0};
@@ -95,7 +96,7 @@ void CubeStore::Reserve(std::size_t n) {
   flaps_.reserve(n);
   closing_l_.reserve(n);
   for (auto* c :
-       {&parallelity_, &ratio_, &sig_, &edge_step_, &radius_, &hull_area_, &hull_radius_}) {
+       {&parallelity_, &ratio_, &sig_, &edge_step_, &front_shading_, &radius_, &hull_area_, &hull_radius_}) {
     c->reserve(n);
   }
   hull_.reserve(n);
@@ -116,6 +117,7 @@ void CubeStore::Clear() {
   ratio_.clear();
   sig_.clear();
   edge_step_.clear();
+  front_shading_.clear();
   valid_.clear();
   fold_runs_on_.clear();
   centre_.clear();
@@ -370,11 +372,12 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
     if (!Duplicate(two, CubeKind::kTwoFaces)) {
       const double step = options_.min_edge_step > 0 ? FlapEdgeStep(geo) : -1;
       const bool stepped = step < 0 || step >= options_.min_edge_step;
-      const bool valid = stepped && !fold_runs_on &&
-                         (flaps.bent(f) || FrontShading(geo) < options_.max_front_shading);
+      const double shading = flaps.bent(f) ? -1 : FrontShading(geo);
+      const bool valid =
+          stepped && !fold_runs_on && (shading < 0 || shading < options_.max_front_shading);
       created.push_back(store_.Append(CubeKind::kTwoFaces, two, {f.value, kNone, kNone}, kNone, 0,
                                       1, options_.two_face_weight * flaps.sig(f), valid, step,
-                                      fold_runs_on));
+                                      fold_runs_on, shading));
     }
   }
   // Way 2 (reference 8.2: only when no 3-flap cube exists): candidates for a closing corner --

@@ -210,10 +210,11 @@ class CubeStore {
   void set_mask_overlap(double overlap) { mask_overlap_ = overlap; }
   // `edge_step`: for kTwoFaces, the flap's EdgeStep (CubeOptions::min_edge_step); -1: not
   // measured. `fold_runs_on`: for kTwoFaces, the flap's fold runs on (CubeOptions::
-  // fold_extension), which keeps the cube invalid.
+  // fold_extension), which keeps the cube invalid. `front_shading`: for kTwoFaces of a flap
+  // without a bend, FrontShading (CubeOptions::max_front_shading); -1: not measured.
   CubeId Append(CubeKind kind, const CubeGeometry& geo, const std::array<uint32_t, 3>& flaps,
                 uint32_t closing_l, double parallelity, double ratio, double sig, bool valid,
-                double edge_step = -1, bool fold_runs_on = false);
+                double edge_step = -1, bool fold_runs_on = false, double front_shading = -1);
   uint32_t Size() const { return static_cast<uint32_t>(kind_.size()); }
   CubeKind kind(CubeId c) const { return kind_[c.value]; }
   // The mean of the 6 outline vertices and their largest distance from it (the reference's
@@ -228,6 +229,7 @@ class CubeStore {
   float ratio(CubeId c) const { return ratio_[c.value]; }
   float sig(CubeId c) const { return sig_[c.value]; }
   float edge_step(CubeId c) const { return edge_step_[c.value]; }
+  float front_shading(CubeId c) const { return front_shading_[c.value]; }
   bool fold_runs_on(CubeId c) const { return fold_runs_on_[c.value] != 0; }
   // Passed the geometry tests (8.3; a two-face cube: the edge step, CubeOptions::min_edge_step,
   // and a fold that ends, CubeOptions::fold_extension); invalid cubes are kept but masked.
@@ -244,7 +246,7 @@ class CubeStore {
   std::vector<Vec2> Outline(CubeId c) const;
   std::vector<std::size_t> ColumnSizes() const {
     return {kind_.size(),        geo_.size(),          flaps_.size(),     closing_l_.size(),
-            parallelity_.size(), ratio_.size(),        sig_.size(),       edge_step_.size(),
+            parallelity_.size(), ratio_.size(),        sig_.size(),       edge_step_.size(), front_shading_.size(),
             valid_.size(),       fold_runs_on_.size(), centre_.size(),    radius_.size(),
             hull_.size(),        hull_size_.size(),    hull_area_.size(), hull_radius_.size(),
             masked_by_.size(),   claimed_by_.size()};
@@ -259,7 +261,7 @@ class CubeStore {
   std::vector<CubeGeometry> geo_;
   std::vector<std::array<uint32_t, 3>> flaps_;
   std::vector<uint32_t> closing_l_;
-  std::vector<float> parallelity_, ratio_, sig_, edge_step_;
+  std::vector<float> parallelity_, ratio_, sig_, edge_step_, front_shading_;
   std::vector<uint8_t> valid_, fold_runs_on_;
   std::vector<Vec2> centre_;
   std::vector<float> radius_;

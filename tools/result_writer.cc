@@ -388,6 +388,7 @@ void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                         {"masked_by", IdOrNullJson(cubes.masked_by(id))},
                         {"claimed_by_cylinder", IdOrNullJson(CylinderId(cubes.claimed_by(id)))}};
     if (cubes.edge_step(id) >= 0) c["edge_step"] = Round2(cubes.edge_step(id));
+    if (cubes.front_shading(id) >= 0) c["front_shading"] = Round2(cubes.front_shading(id));
     if (cubes.kind(id) == CubeKind::kTwoFaces) c["fold_runs_on"] = cubes.fold_runs_on(id);
     cs.push_back(std::move(c));
   }
