@@ -95,8 +95,8 @@ void CubeStore::Reserve(std::size_t n) {
   geo_.reserve(n);
   flaps_.reserve(n);
   closing_l_.reserve(n);
-  for (auto* c :
-       {&parallelity_, &ratio_, &sig_, &edge_step_, &front_shading_, &radius_, &hull_area_, &hull_radius_}) {
+  for (auto* c : {&parallelity_, &ratio_, &sig_, &edge_step_, &front_shading_, &radius_,
+                  &hull_area_, &hull_radius_}) {
     c->reserve(n);
   }
   hull_.reserve(n);

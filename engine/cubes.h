@@ -245,11 +245,11 @@ class CubeStore {
   // Convex hull of the 7 visible and the hidden vertex: the cuboid's silhouette.
   std::vector<Vec2> Outline(CubeId c) const;
   std::vector<std::size_t> ColumnSizes() const {
-    return {kind_.size(),        geo_.size(),          flaps_.size(),     closing_l_.size(),
-            parallelity_.size(), ratio_.size(),        sig_.size(),       edge_step_.size(), front_shading_.size(),
-            valid_.size(),       fold_runs_on_.size(), centre_.size(),    radius_.size(),
-            hull_.size(),        hull_size_.size(),    hull_area_.size(), hull_radius_.size(),
-            masked_by_.size(),   claimed_by_.size()};
+    return {kind_.size(),          geo_.size(),       flaps_.size(),        closing_l_.size(),
+            parallelity_.size(),   ratio_.size(),     sig_.size(),          edge_step_.size(),
+            front_shading_.size(), valid_.size(),     fold_runs_on_.size(), centre_.size(),
+            radius_.size(),        hull_.size(),      hull_size_.size(),    hull_area_.size(),
+            hull_radius_.size(),   masked_by_.size(), claimed_by_.size()};
   }
 
  private:
