@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <exception>
+#include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "pipeline/executor.h"
 #include "pipeline/image_io.h"
@@ -26,6 +29,10 @@ struct StreamProcessor::Impl {
 Status StreamOptions::Validate() const {
   if (threads < 0) return InvalidArgument("threads must be >= 0");
   if (frames_in_flight < 0) return InvalidArgument("frames_in_flight must be >= 0");
+  if (max_size != 0 && max_size < kMinWorkingSize) {
+    return InvalidArgument("max_size must be 0 (never scale) or at least " +
+                           std::to_string(kMinWorkingSize) + " pixels");
+  }
   if (budget.ms < 0 && budget.cycles < 0) {
     return InvalidArgument("the budget needs milliseconds or cycles");
   }
@@ -139,8 +146,21 @@ void StreamProcessor::Compute(Frame& frame) {
   const int64_t allocations_before = probe ? probe() : 0;
   try {
     const auto start = std::chrono::steady_clock::now();
-    frame.status = ToGray8(frame.image, frame.gray);
-    if (!frame.status.ok()) return;
+    frame.scale_x = frame.scale_y = 1;
+    const int longer = std::max(frame.image.cols, frame.image.rows);
+    if (options_.max_size > 0 && longer > options_.max_size) {
+      frame.status = ToGray8(frame.image, frame.full_gray);
+      if (!frame.status.ok()) return;
+      const double f = static_cast<double>(options_.max_size) / longer;
+      const cv::Size size(std::max(1, static_cast<int>(std::lround(frame.image.cols * f))),
+                          std::max(1, static_cast<int>(std::lround(frame.image.rows * f))));
+      cv::resize(frame.full_gray, frame.gray, size, 0, 0, cv::INTER_AREA);
+      frame.scale_x = static_cast<double>(size.width) / frame.image.cols;
+      frame.scale_y = static_cast<double>(size.height) / frame.image.rows;
+    } else {
+      frame.status = ToGray8(frame.image, frame.gray);
+      if (!frame.status.ok()) return;
+    }
     RunLowLevel(ViewOf(frame.gray), options_.low_level, impl_->executor, frame.low_level);
     frame.detect_ms = MsSince(start);
     const auto group_start = std::chrono::steady_clock::now();

@@ -34,6 +34,10 @@ namespace gestalt {
 
 struct Frame;
 
+// The smallest StreamOptions::max_size: below it a frame holds too few pixels for the 5 x 5
+// gradient and the 10 px minimum line to find much.
+inline constexpr int kMinWorkingSize = 64;
+
 struct StreamOptions {
   int threads = 0;  // 0: all hardware threads; 1: serial
   // Pool size = frames in flight at most; 0: one per thread. More slots than threads raise
@@ -52,6 +56,15 @@ struct StreamOptions {
   // and grouping; not decoding or waiting in the pipeline): grouping gets what the low-level
   // stage left. Cycles bound the grouping alone (reproducible runs). Both may be set.
   Budget budget = Budget::Milliseconds(100);
+  // Frames whose longer side exceeds this many pixels are detected on a copy scaled down to
+  // it (area averaging, inside the frame's budget); Frame::scale says by how much, and
+  // results are mapped back to the input's pixels by their writer. 0: never scale. Decision:
+  // the reference's pixel thresholds (line and arc lengths, gaps, junction radii) were set
+  // for 640 x 480 cameras. On the HOPE photos (1920 x 1080) the boxes and cans found at
+  // 100 ms rise from 2 and 15 at full size to 14 and 59 at 960, with F1 on a plateau from 800
+  // to 1280 and lower at 640 and 1600 (docs/RESULTS.md, "Working size"); 960 halves 1080p
+  // frames exactly (2 x 2 pixel blocks).
+  int max_size = 960;
   // Before the first frame, every pool slot processes one synthetic frame of this size, so
   // that buffers are allocated and paged in outside any frame's budget (first-touch costs
   // about 20 ms at 640 x 480 here). Frames of another size still resize inside their
@@ -68,8 +81,11 @@ struct StreamOptions {
 struct Frame {
   std::size_t index = 0;
   Status status;
-  cv::Mat image;  // as loaded (kept for overlays)
-  cv::Mat gray;   // 8-bit grey, what the kernels read
+  cv::Mat image;      // as loaded (kept for overlays)
+  cv::Mat gray;       // 8-bit grey, what the kernels read (scaled to StreamOptions::max_size)
+  cv::Mat full_gray;  // the grey image at the input's size, when `gray` is scaled down
+  // Working pixels per input pixel along x and y (1: not scaled; StreamOptions::max_size).
+  double scale_x = 1, scale_y = 1;
   LowLevelFrame low_level;
   GestaltTree gestalts;
   // The ellipses' verdicts once the loop has ended (GestaltTree::JudgeEllipses): which of

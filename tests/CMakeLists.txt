@@ -97,6 +97,9 @@ gestalt_add_test(tools stream_command_test
 target_compile_definitions(tools_stream_command_test PRIVATE
   GESTALT_BINARY="$<TARGET_FILE:gestalt>")
 add_dependencies(tools_stream_command_test gestalt)
+gestalt_add_test(tools result_writer_test
+  SOURCES tools/result_writer_test.cc
+  DEPS gestalt::tools_lib nlohmann_json::nlohmann_json)
 gestalt_add_test(tools plot_curve_test
   SOURCES tools/plot_curve_test.cc
   DEPS gestalt_test_support nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)

@@ -471,11 +471,17 @@ class OverlayOutput {
   // Draws the frame's panels; `stem` names the PNG. Warnings (resized frames) go to `warn`.
   Status Write(const Frame& frame, const OverlayLayers& layers, const std::string& stem,
                std::string& warn) {
+    // Overlays are drawn at the working size, where the Gestalts' coordinates are.
+    const cv::Mat* image = &frame.image;
+    if (frame.scale_x != 1 || frame.scale_y != 1) {
+      cv::resize(frame.image, scaled_, frame.gray.size(), 0, 0, cv::INTER_AREA);
+      image = &scaled_;
+    }
     if (dir_)
-      return WriteOverlayPanels(*dir_ / (stem + ".png"), frame.image, frame.gestalts, layers,
+      return WriteOverlayPanels(*dir_ / (stem + ".png"), *image, frame.gestalts, layers,
                                 &frame.low_level, &frame.ellipse_verdicts);
     if (!video_path_ || failed_) return Status::Ok();
-    if (Status s = DrawOverlayPanels(frame.image, frame.gestalts, layers, panels_, &frame.low_level,
+    if (Status s = DrawOverlayPanels(*image, frame.gestalts, layers, panels_, &frame.low_level,
                                      &frame.ellipse_verdicts);
         !s.ok()) {
       return s;
@@ -521,7 +527,7 @@ class OverlayOutput {
   double fps_ = kDefaultFps;
   std::unique_ptr<MediaVideoWriter> writer_;
   cv::Size size_;
-  cv::Mat panels_, resized_;
+  cv::Mat panels_, resized_, scaled_;
   bool failed_ = false, warned_size_ = false;
 };
 
@@ -709,7 +715,11 @@ int RunDetect(const DetectOptions& options) {
     if (results.enabled()) {
       const std::optional<double> budget =
           options.budget_cycles >= 0 ? std::nullopt : std::optional<double>(options.budget_ms);
-      ResultHeader header{image_name, summary.width, summary.height, budget, frame.total_ms};
+      // The input's size: with a scaled-down working image (StreamOptions::max_size) the
+      // geometry is mapped back to it below.
+      const bool scaled = frame.scale_x != 1 || frame.scale_y != 1;
+      ResultHeader header{image_name, scaled ? frame.image.cols : summary.width,
+                          scaled ? frame.image.rows : summary.height, budget, frame.total_ms};
       nlohmann::json doc = ResultJson(
           header, SegmentsOf(grouper.lines()),
           {{"low_level", SummaryJson(summary)}, {"grouping", SummaryJson(grouper.summary())}});
@@ -730,6 +740,10 @@ int RunDetect(const DetectOptions& options) {
                                     {"closure_searches", n.closure_searches}};
       if (options.budget_cycles >= 0) doc["budget_cycles"] = options.budget_cycles;
       doc["seed"] = options.seed;
+      if (scaled) {
+        ToInputPixels(doc, frame.scale_x, frame.scale_y);
+        doc["working_size"] = {summary.width, summary.height};
+      }
       if (options.reproducible) ZeroTimings(doc);
       if (Status s = results.Write(doc, frame_stem(i)); !s.ok()) {
         fail(i, s.message());

@@ -63,6 +63,12 @@ int main(int argc, char** argv) {
   cmd->add_option("--overlay-layers", layers,
                   "Comma-separated overlay layers: lines, junctions, search")
       ->capture_default_str();
+  cmd->add_option("--max-size", detect.stream.max_size,
+                  "Detect on a copy scaled down so that its longer side is at most this many "
+                  "pixels (0 = never); results are in the input's pixels, overlays at the "
+                  "working size")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-pixels", detect.limits.max_pixels,
                   "Reject images with more pixels than this")
       ->default_val(detect.limits.max_pixels)
@@ -105,6 +111,10 @@ int main(int argc, char** argv) {
   bcmd->add_option("--max-frames", bench.detect.max_frames, "Use the first N frames (0 = all)")
       ->default_val(0);
   bcmd->add_option("--seed", bench.detect.seed, "Seed of the growth order")->capture_default_str();
+  bcmd->add_option("--max-size", bench.detect.stream.max_size,
+                   "Detect on a copy scaled down to this longer side (0 = never)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   bcmd->add_option("--set", bench.detect.settings, "NAME=VALUE: override a tuning threshold")
       ->allow_extra_args(false);
   bcmd->add_option("--json", bench.json, "Also write the results as JSON to FILE (- = stdout)");

@@ -399,6 +399,86 @@ void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
   AddCurvedGestaltsJson(tree, gestalts);
 }
 
+void ToInputPixels(nlohmann::json& doc, double sx, double sy) {
+  const double s = (sx + sy) / 2;
+  const auto x = [&](nlohmann::json& v) { v = Round2((v.get<double>() + 0.5) / sx - 0.5); };
+  const auto y = [&](nlohmann::json& v) { v = Round2((v.get<double>() + 0.5) / sy - 0.5); };
+  const auto length = [&](nlohmann::json& v) {
+    if (v.is_number()) v = Round2(v.get<double>() / s);
+  };
+  const auto point = [&](nlohmann::json& p) {
+    if (!p.is_array() || p.size() < 2) return;
+    x(p[0]);
+    y(p[1]);
+  };
+  const auto points = [&](nlohmann::json& ps) {
+    if (!ps.is_array()) return;
+    for (auto& p : ps) point(p);
+  };
+  // [cx, cy, a, b, angle] (ellipses) and [cx, cy, r, start, span] (arcs): a centre, then one or
+  // two lengths.
+  const auto conic = [&](nlohmann::json& e, int lengths) {
+    if (!e.is_array() || e.size() < static_cast<std::size_t>(2 + lengths)) return;
+    point(e);
+    for (int k = 0; k < lengths; ++k) length(e[2 + k]);
+  };
+  const auto each = [](nlohmann::json& parent, const char* key, const auto& fn) {
+    if (!parent.is_object() || !parent.contains(key) || !parent[key].is_array()) return;
+    for (auto& item : parent[key]) fn(item);
+  };
+  const auto field = [](nlohmann::json& obj, const char* key, const auto& fn) {
+    if (obj.is_object() && obj.contains(key) && !obj[key].is_null()) fn(obj[key]);
+  };
+  each(doc, "shapes", [&](nlohmann::json& sh) {
+    field(sh, "outline", points);
+    field(sh, "vertices", points);
+    field(sh, "hidden_vertex", point);
+    field(sh, "apex", point);
+  });
+  if (!doc.contains("gestalts")) return;
+  nlohmann::json& g = doc["gestalts"];
+  each(g, "lines", [&](nlohmann::json& l) {
+    if (!l.is_array() || l.size() < 4) return;
+    x(l[0]);
+    y(l[1]);
+    x(l[2]);
+    y(l[3]);
+  });
+  const auto point_and_gap = [&](nlohmann::json& j) {
+    field(j, "point", point);
+    field(j, "gap", [&](nlohmann::json& gap) {
+      if (gap.is_array()) {
+        for (auto& v : gap) length(v);
+      } else {
+        length(gap);
+      }
+    });
+  };
+  each(g, "junctions", point_and_gap);
+  each(g, "apexes", point_and_gap);
+  each(g, "e_junctions", point_and_gap);
+  each(g, "arcs", [&](nlohmann::json& a) { conic(a, 1); });
+  for (const char* key : {"ellipses", "stage_ellipses", "cap_ellipses"}) {
+    each(g, key, [&](nlohmann::json& e) { conic(e, 2); });
+  }
+  for (const char* key : {"closures", "rectangles", "flaps", "cubes"}) {
+    each(g, key, [&](nlohmann::json& h) {
+      field(h, "vertices", points);
+      field(h, "hidden_vertex", point);
+      field(h, "mean_gap", length);
+    });
+  }
+  each(g, "cylinders",
+       [&](nlohmann::json& c) { each(c, "caps", [&](nlohmann::json& e) { conic(e, 2); }); });
+  each(g, "cones", [&](nlohmann::json& c) {
+    field(c, "apex", point);
+    field(c, "base", [&](nlohmann::json& e) { conic(e, 2); });
+  });
+  each(g, "ext_ellipses", [&](nlohmann::json& e) {
+    each(e, "attached", [&](nlohmann::json& a) { field(a, "far_point", point); });
+  });
+}
+
 Status WriteJson(const std::filesystem::path& path, const nlohmann::json& doc) {
   std::ofstream out(path);
   if (!out) return NotFound("cannot write " + path.string());

@@ -57,6 +57,14 @@ nlohmann::json ShapesJson(const GestaltTree& tree);
 // type that masks it, or null).
 void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts);
 
+// Maps a document's geometry from a scaled-down working image back to the input image
+// (StreamOptions::max_size): `sx`, `sy` are working pixels per input pixel. Points (pixel
+// centres, 0-based) become (x + 0.5) / sx - 0.5 and likewise for y; lengths in pixels (radii,
+// semi-axes, gaps) are divided by the mean of the two. Covers every coordinate and pixel
+// length of `shapes` and `gestalts`; significances, accidentalness, angles, directions and
+// the summary (which describes the working image) are left as they are.
+void ToInputPixels(nlohmann::json& doc, double sx, double sy);
+
 // Writes `doc` to `path` (compact, one line). Returns a Status naming
 // the problem.
 Status WriteJson(const std::filesystem::path& path, const nlohmann::json& doc);

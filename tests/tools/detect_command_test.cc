@@ -111,6 +111,9 @@ TEST(GestaltCli, UsageErrorsExitNonZero) {
   EXPECT_NE(RunGestalt({"detect"}, dir).exit_code, 0);  // no INPUT
   EXPECT_NE(RunGestalt({"detect", "--threads", "-1", "x.png"}, dir).exit_code, 0);
   EXPECT_NE(RunGestalt({"detect", "--budget-ms", "-5", "x.png"}, dir).exit_code, 0);
+  const Result small = RunGestalt({"detect", "--max-size", "10", "x.png"}, dir);
+  EXPECT_NE(small.exit_code, 0);
+  EXPECT_NE(small.err.find("max_size"), std::string::npos) << small.err;
   EXPECT_NE(RunGestalt({"frobnicate"}, dir).exit_code, 0);
 }
 
@@ -548,6 +551,67 @@ TEST(GestaltCli, ShapeEvaluatorAcceptsOutputAndFindsTheDrawnCube) {
   const nlohmann::json& cube = figures["runs"][0]["per_class"]["cube"];
   EXPECT_EQ(cube["recall"], 1.0) << report;
   EXPECT_EQ(cube["precision"], 1.0) << report;
+}
+
+// A frame larger than --max-size is detected on a copy scaled down to it, and its results are
+// in the input's pixels: the cube drawn at twice the size of the test above is found at its own
+// vertices, and the document says at which working size it was detected.
+TEST(GestaltCli, LargeFramesAreDetectedScaledDownAndReportedInTheirOwnPixels) {
+  ScopedTempDir dir;
+  const cv::Point2d c(660.5, 500.5);
+  const cv::Point2d e[3] = {{4, 184}, {-208, -56}, {192, -72}};
+  cv::Mat image = testing::FlatImage({1280, 960}, 40);
+  const uint8_t greys[3] = {140, 210, 90};
+  std::vector<cv::Point2d> corners = {c};
+  for (int k = 0; k < 3; ++k) {
+    const cv::Point2d a = e[k], b = e[(k + 1) % 3];
+    testing::FillPolygon(image, {c, c + a, c + a + b, c + b}, greys[k]);
+    corners.push_back(c + a);
+    corners.push_back(c + a + b);
+  }
+  fs::create_directory(dir.File("img"));
+  WriteImage(dir.File("img") / "cube.png", image);
+  for (const int max_size : {640, 0}) {
+    SCOPED_TRACE(max_size);
+    const fs::path out = dir.File("out" + std::to_string(max_size));
+    const Result detect =
+        RunGestalt({"detect", "-q", "--budget-cycles", "40000", "--max-size",
+                    std::to_string(max_size), "--out", out.string(), dir.File("img").string()},
+                   dir);
+    ASSERT_EQ(detect.exit_code, 0) << detect.err;
+    const nlohmann::json doc = ReadJson(out / "cube.json");
+    EXPECT_EQ(doc["width"], 1280);
+    EXPECT_EQ(doc["height"], 960);
+    if (max_size > 0) {
+      EXPECT_EQ(doc["working_size"], nlohmann::json::array({640, 480}));
+    } else {
+      EXPECT_FALSE(doc.contains("working_size"));
+    }
+    if (max_size == 0) continue;  // at full size the faces' lines are another matter
+    const nlohmann::json* cube = nullptr;
+    for (const auto& shape : doc["shapes"]) {
+      if (shape["type"] == "cube") cube = &shape;
+    }
+    ASSERT_NE(cube, nullptr) << doc["shapes"].dump();
+    ASSERT_EQ((*cube)["vertices"].size(), 7u);
+    // Within 2 px at the working size: 4 px here.
+    for (const auto& v : (*cube)["vertices"]) {
+      const cv::Point2d p(v[0].get<double>(), v[1].get<double>());
+      double nearest = 1e9;
+      for (const cv::Point2d& q : corners) nearest = std::min(nearest, cv::norm(p - q));
+      EXPECT_LT(nearest, 4.0) << v.dump();
+    }
+    // Lines too are in the input's pixels: every one inside the 1280 x 960 frame, and some
+    // beyond the working size's 640 x 480.
+    double reach = 0;
+    for (const auto& l : doc["gestalts"]["lines"]) {
+      for (int k = 0; k < 4; ++k) {
+        EXPECT_LE(l[k].get<double>(), k % 2 == 0 ? 1279.5 : 959.5);
+        reach = std::max(reach, l[k].get<double>());
+      }
+    }
+    EXPECT_GT(reach, 700);
+  }
 }
 
 // A drawn standing cylinder and a cone: both in `shapes`, both found by the evaluator (issue 6:
