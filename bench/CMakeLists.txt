@@ -31,6 +31,9 @@ gestalt_add_benchmark(kernels arcs_benchmark
 gestalt_add_benchmark(pipeline low_level_benchmark
   SOURCES pipeline/low_level_benchmark.cc
   DEPS gestalt::pipeline gestalt::bench_inputs)
+gestalt_add_benchmark(pipeline area_scaler_benchmark
+  SOURCES pipeline/area_scaler_benchmark.cc
+  DEPS gestalt::pipeline gestalt::bench_inputs opencv_imgproc)
 
 add_executable(peer_lines tools/peer_lines.cc)
 target_link_libraries(peer_lines PRIVATE gestalt::tools_lib CLI11::CLI11 opencv_ximgproc

@@ -8,6 +8,7 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
@@ -218,6 +219,107 @@ Status ToGray8(const cv::Mat& image, cv::Mat& gray) {
     default:
       return Unsupported("unsupported channel count " + std::to_string(src->channels()));
   }
+}
+
+void AreaScaler::Build(int in, int out, Axis& axis) {
+  if (axis.in == in && axis.out == out) return;
+  axis.in = in;
+  axis.out = out;
+  const double step = static_cast<double>(in) / out;  // input pixels per output pixel
+  // Output k covers [k step, (k + 1) step): at most ceil(step) + 1 inputs.
+  axis.taps = std::min(in, static_cast<int>(std::ceil(step)) + 1);
+  const std::size_t taps = static_cast<std::size_t>(axis.taps);
+  axis.first.assign(static_cast<std::size_t>(out), 0);
+  axis.weight.assign(static_cast<std::size_t>(out) * taps, 0.0f);
+  for (int k = 0; k < out; ++k) {
+    const double a = k * step, b = std::min<double>(in, (k + 1) * step);
+    // Kept inside the image: a window at the far end starts earlier, zeros in front.
+    const int first = std::min(static_cast<int>(std::floor(a)), in - axis.taps);
+    axis.first[static_cast<std::size_t>(k)] = first;
+    float* w = axis.weight.data() + static_cast<std::size_t>(k) * taps;
+    for (int i = 0; i < axis.taps; ++i) {
+      const double covered = std::min<double>(first + i + 1, b) - std::max<double>(first + i, a);
+      if (covered > 0) w[i] = static_cast<float>(covered / step);
+    }
+  }
+}
+
+Status AreaScaler::Scale(const cv::Mat& gray, cv::Size size, cv::Mat& out) {
+  if (gray.type() != CV_8UC1 || gray.empty()) {
+    return InvalidArgument("area scaling needs a non-empty 8-bit grey image");
+  }
+  if (size.width < 1 || size.height < 1 || size.width > gray.cols || size.height > gray.rows) {
+    return InvalidArgument("area scaling only scales down: " + std::to_string(gray.cols) + "x" +
+                           std::to_string(gray.rows) + " to " + std::to_string(size.width) + "x" +
+                           std::to_string(size.height));
+  }
+  out.create(size, CV_8UC1);
+  // Whole blocks (1920 x 1080 to 960 x 540): integer sums, rounded to nearest.
+  if (gray.cols % size.width == 0 && gray.rows % size.height == 0) {
+    const int bx = gray.cols / size.width, by = gray.rows / size.height;
+    const uint32_t n = static_cast<uint32_t>(bx * by);
+    if (bx == 2 && by == 2) {  // the common case, in a loop the compiler vectorises
+      for (int k = 0; k < size.height; ++k) {
+        const uint8_t* a = gray.ptr<uint8_t>(2 * k);
+        const uint8_t* b = gray.ptr<uint8_t>(2 * k + 1);
+        uint8_t* dst = out.ptr<uint8_t>(k);
+        for (int x = 0; x < size.width; ++x) {
+          const unsigned sum =
+              static_cast<unsigned>(a[2 * x]) + a[2 * x + 1] + b[2 * x] + b[2 * x + 1];
+          dst[x] = static_cast<uint8_t>((sum + 2) >> 2);
+        }
+      }
+      return Status::Ok();
+    }
+    for (int k = 0; k < size.height; ++k) {
+      uint8_t* dst = out.ptr<uint8_t>(k);
+      for (int x = 0; x < size.width; ++x) {
+        uint32_t sum = 0;
+        for (int j = 0; j < by; ++j) {
+          const uint8_t* p = gray.ptr<uint8_t>(k * by + j) + x * bx;
+          for (int i = 0; i < bx; ++i) sum += p[i];
+        }
+        dst[x] = static_cast<uint8_t>((sum + n / 2) / n);
+      }
+    }
+    return Status::Ok();
+  }
+  Build(gray.cols, size.width, x_);
+  Build(gray.rows, size.height, y_);
+  row_.resize(static_cast<std::size_t>(size.width));
+  acc_.resize(static_cast<std::size_t>(size.width));
+  const std::size_t taps = static_cast<std::size_t>(x_.taps);
+  const auto along_x = [&](const uint8_t* src) {
+    const float* w = x_.weight.data();
+    for (std::size_t k = 0; k < row_.size(); ++k, w += taps) {
+      const uint8_t* p = src + x_.first[k];
+      float sum = 0;
+      for (std::size_t i = 0; i < taps; ++i) sum += w[i] * static_cast<float>(p[i]);
+      row_[k] = sum;
+    }
+  };
+  // Consecutive output rows share at most their boundary input row: keep its pass along x.
+  int row_of = -1;
+  for (int k = 0; k < size.height; ++k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    std::fill(acc_.begin(), acc_.end(), 0.0f);
+    for (int i = 0; i < y_.taps; ++i) {
+      const float w =
+          y_.weight[kk * static_cast<std::size_t>(y_.taps) + static_cast<std::size_t>(i)];
+      if (w == 0) continue;
+      const int r = y_.first[kk] + i;
+      if (r != row_of) {
+        along_x(gray.ptr<uint8_t>(r));
+        row_of = r;
+      }
+      for (std::size_t x = 0; x < acc_.size(); ++x) acc_[x] += w * row_[x];
+    }
+    uint8_t* dst = out.ptr<uint8_t>(k);
+    for (std::size_t x = 0; x < acc_.size(); ++x) {
+      dst[x] = static_cast<uint8_t>(std::clamp(std::lround(acc_[x]), 0L, 255L));
+    }
+  }
+  return Status::Ok();
 }
 
 ImageView<const uint8_t> ViewOf(const cv::Mat& gray) {

@@ -39,6 +39,31 @@ Status ReadImageFile(const std::filesystem::path& path, const ImageLimits& limit
 // scaled by 1/257). `gray` is reused when it already has the right size.
 Status ToGray8(const cv::Mat& image, cv::Mat& gray);
 
+// Scaling an 8-bit grey image down by area averaging (each output pixel is the mean of the
+// input area it covers, partly covered input pixels weighted by their share, as OpenCV's
+// INTER_AREA), with tables and buffers kept between calls: once sized, scaling frames of the
+// same two sizes allocates nothing. Not thread-safe; one per frame slot.
+class AreaScaler {
+ public:
+  // `size` at most the input's along both axes (and at least 1 x 1); `out` is reused when it
+  // has that size already.
+  Status Scale(const cv::Mat& gray, cv::Size size, cv::Mat& out);
+
+ private:
+  // Along one axis, output k averages the `taps` inputs first[k], first[k] + 1, ... with the
+  // weights weight[k * taps ...], which sum to 1 (the same count for every k, padded with
+  // zeros, so the loop over them has a fixed length).
+  struct Axis {
+    int in = 0, out = 0, taps = 0;
+    std::vector<int> first;
+    std::vector<float> weight;
+  };
+  static void Build(int in, int out, Axis& axis);
+  Axis x_, y_;
+  std::vector<float> row_;  // one input row scaled along x
+  std::vector<float> acc_;  // the output row being summed
+};
+
 // A borrowed view of an 8-bit single-channel cv::Mat.
 ImageView<const uint8_t> ViewOf(const cv::Mat& gray);
 

@@ -6,7 +6,6 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
-#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "pipeline/executor.h"
@@ -14,6 +13,14 @@
 #include "pipeline/low_level_stage.h"
 
 namespace gestalt {
+
+cv::Size WorkingSize(cv::Size input, int max_size) {
+  const int longer = std::max(input.width, input.height);
+  if (max_size <= 0 || longer <= max_size) return input;
+  const double f = static_cast<double>(max_size) / longer;
+  return {std::max(1, static_cast<int>(std::lround(input.width * f))),
+          std::max(1, static_cast<int>(std::lround(input.height * f)))};
+}
 
 namespace {
 // Enough growth cycles to allocate the Gestalt stores' first blocks; the warm-up is not about
@@ -70,11 +77,19 @@ void StreamProcessor::WarmUp() {
       gray(cv::Rect(x, y, kCell / 2, kCell / 2)).setTo(cv::Scalar::all(180));
     }
   }
+  // Frames of this size are scaled down (StreamOptions::max_size): warm the scaler's tables
+  // and buffers too, and the stages at the working size.
+  const cv::Size working = WorkingSize(size, options_.max_size);
   // Inside the executor's arena, as RunLowLevel asks: on the stream's threads, not on every
   // hardware thread.
   impl_->executor.Run([&] {
     for (Frame& f : pool_) {
-      RunLowLevel(ViewOf(gray), options_.low_level, impl_->executor, f.low_level);
+      const cv::Mat* image = &gray;
+      if (working != size) {
+        gray.copyTo(f.full_gray);
+        if (f.scaler.Scale(f.full_gray, working, f.gray).ok()) image = &f.gray;
+      }
+      RunLowLevel(ViewOf(*image), options_.low_level, impl_->executor, f.low_level);
       const LowLevelFrame& ll = f.low_level;
       f.gestalts.Prepare(ll, options_.gestalts);
       f.gestalts.Run(Budget::Cycles(kWarmUpCycles));
@@ -147,14 +162,12 @@ void StreamProcessor::Compute(Frame& frame) {
   try {
     const auto start = std::chrono::steady_clock::now();
     frame.scale_x = frame.scale_y = 1;
-    const int longer = std::max(frame.image.cols, frame.image.rows);
-    if (options_.max_size > 0 && longer > options_.max_size) {
+    const cv::Size size = WorkingSize(frame.image.size(), options_.max_size);
+    if (size != frame.image.size()) {
       frame.status = ToGray8(frame.image, frame.full_gray);
       if (!frame.status.ok()) return;
-      const double f = static_cast<double>(options_.max_size) / longer;
-      const cv::Size size(std::max(1, static_cast<int>(std::lround(frame.image.cols * f))),
-                          std::max(1, static_cast<int>(std::lround(frame.image.rows * f))));
-      cv::resize(frame.full_gray, frame.gray, size, 0, 0, cv::INTER_AREA);
+      frame.status = frame.scaler.Scale(frame.full_gray, size, frame.gray);
+      if (!frame.status.ok()) return;
       frame.scale_x = static_cast<double>(size.width) / frame.image.cols;
       frame.scale_y = static_cast<double>(size.height) / frame.image.rows;
     } else {

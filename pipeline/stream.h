@@ -29,6 +29,7 @@
 #include "engine/gestalt_tree.h"
 #include "engine/low_level.h"
 #include "engine/status.h"
+#include "pipeline/image_io.h"
 
 namespace gestalt {
 
@@ -37,6 +38,10 @@ struct Frame;
 // The smallest StreamOptions::max_size: below it a frame holds too few pixels for the 5 x 5
 // gradient and the 10 px minimum line to find much.
 inline constexpr int kMinWorkingSize = 64;
+
+// The size frames of `input` size are detected at: scaled down so that the longer side is
+// max_size (rounded; StreamOptions::max_size), or `input` itself when it fits or max_size is 0.
+cv::Size WorkingSize(cv::Size input, int max_size);
 
 struct StreamOptions {
   int threads = 0;  // 0: all hardware threads; 1: serial
@@ -84,6 +89,7 @@ struct Frame {
   cv::Mat image;      // as loaded (kept for overlays)
   cv::Mat gray;       // 8-bit grey, what the kernels read (scaled to StreamOptions::max_size)
   cv::Mat full_gray;  // the grey image at the input's size, when `gray` is scaled down
+  AreaScaler scaler;  // full_gray -> gray, its tables kept between frames
   // Working pixels per input pixel along x and y (1: not scaled; StreamOptions::max_size).
   double scale_x = 1, scale_y = 1;
   LowLevelFrame low_level;

@@ -66,6 +66,10 @@ gestalt_add_test(engine low_level_alloc_test
 gestalt_add_test(pipeline image_io_test
   SOURCES pipeline/image_io_test.cc
   DEPS gestalt::pipeline gestalt_test_support opencv_imgcodecs)
+gestalt_add_test(pipeline area_scaler_test
+  SOURCES pipeline/area_scaler_test.cc support/allocation_counter.cc
+          ${PROJECT_SOURCE_DIR}/tools/allocation_hook.cc
+  DEPS gestalt::pipeline gestalt_test_support opencv_imgproc)
 gestalt_add_test(pipeline image_decode_test
   SOURCES pipeline/image_decode_test.cc
   DEPS gestalt::pipeline gestalt_test_support opencv_imgcodecs PNG::PNG JPEG::JPEG)
