@@ -62,11 +62,11 @@ struct StreamOptions {
   // stage left. Cycles bound the grouping alone (reproducible runs). Both may be set.
   Budget budget = Budget::Milliseconds(100);
   // Frames whose longer side exceeds this many pixels are detected on a copy scaled down to
-  // it (area averaging, inside the frame's budget); Frame::scale says by how much, and
-  // results are mapped back to the input's pixels by their writer. 0: never scale. Decision:
-  // the reference's pixel thresholds (line and arc lengths, gaps, junction radii) were set
-  // for 640 x 480 cameras. On the HOPE photos (1920 x 1080) the boxes and cans found at
-  // 100 ms rise from 2 and 15 at full size to 14 and 59 at 960, with F1 on a plateau from 800
+  // it (area averaging, inside the frame's budget); Frame::scale_x / scale_y say by how much,
+  // and results are mapped back to the input's pixels by their writer. 0: never scale.
+  // Decision: the reference's pixel thresholds (line and arc lengths, gaps, junction radii)
+  // were set for 640 x 480 cameras. On the HOPE photos (1920 x 1080) the boxes and cans found
+  // at 100 ms rise from 2 and 11 at full size to 14 and 57 at 960, with F1 on a plateau from 800
   // to 1280 and lower at 640 and 1600 (docs/RESULTS.md, "Working size"); 960 halves 1080p
   // frames exactly (2 x 2 pixel blocks).
   int max_size = 960;
