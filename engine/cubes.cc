@@ -373,8 +373,8 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
       const double step = options_.min_edge_step > 0 ? FlapEdgeStep(geo) : -1;
       const bool stepped = step < 0 || step >= options_.min_edge_step;
       const double shading = flaps.bent(f) ? -1 : FrontShading(geo);
-      const bool valid =
-          stepped && !fold_runs_on && (shading < 0 || shading < options_.max_front_shading);
+      const bool valid = stepped && !fold_runs_on && !flaps.crossed(f) &&
+                         (shading < 0 || shading < options_.max_front_shading);
       created.push_back(store_.Append(CubeKind::kTwoFaces, two, {f.value, kNone, kNone}, kNone, 0,
                                       1, options_.two_face_weight * flaps.sig(f), valid, step,
                                       fold_runs_on, shading));
@@ -406,7 +406,7 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
       CubeGeometry cube;
       cube.v = {c, geo.inner[1 - k], r, q, geo.outer[0][1 - k], p, geo.outer[1][1 - k], Vec2{}};
       double parallelity, ratio;
-      const bool valid = Measure(options_, cube, parallelity, ratio);
+      const bool valid = Measure(options_, cube, parallelity, ratio) && !flaps.crossed(f);
       const double sig =
           3.0 * flaps.sig(f) / (2.0 * std::max(parallelity, options_.min_parallelity));
       if (!Duplicate(cube, CubeKind::kClosedFlap)) {
@@ -447,7 +447,7 @@ bool CubeFormer::TryClose(const LineGrouper& g, const FlapStore& flaps, Candidat
   geo.v = {fg.inner[k], fg.inner[1 - k],    fg.outer[0][k], fg.outer[1][k], fg.outer[0][1 - k],
            p,           fg.outer[1][1 - k], Vec2{}};
   double parallelity, ratio;
-  const bool valid = Measure(options_, geo, parallelity, ratio);
+  const bool valid = Measure(options_, geo, parallelity, ratio) && !flaps.crossed(FlapId(c.flap));
   const double sig =
       3.0 * flaps.sig(FlapId(c.flap)) / (2.0 * std::max(parallelity, options_.min_parallelity));
   if (Duplicate(geo, CubeKind::kClosedFlap)) return true;
@@ -733,7 +733,9 @@ void CubeFormer::FromThreeRectangles(const RectangleStore& rects, const FlapStor
   }
   if (found != 0x7F) return;
   double parallelity, ratio;
-  const bool valid = Measure(options_, geo, parallelity, ratio);
+  bool crossed = false;
+  for (uint32_t f : flap_ids) crossed = crossed || flaps.crossed(FlapId(f));
+  const bool valid = Measure(options_, geo, parallelity, ratio) && !crossed;
   double flap_sig = 0;
   for (uint32_t f : flap_ids) flap_sig += flaps.sig(FlapId(f));
   const double sig = flap_sig / (2.0 * std::max(parallelity, options_.min_parallelity));

@@ -57,6 +57,7 @@ FlapId FlapStore::Append(RectangleId a, RectangleId b, const FlapGeometry& geo, 
   mean_gap_.push_back(static_cast<float>(mean_gap));
   sig_.push_back(static_cast<float>(sig));
   bent_.push_back(bent ? 1 : 0);
+  crossed_.push_back(rects.crossed(a) || rects.crossed(b) ? 1 : 0);
   const Vec2 mid = (geo.inner[0] + geo.inner[1]) * 0.5;
   rect_centre_.push_back({rects.centre(a), rects.centre(b)});
   rect_radius_.push_back({static_cast<float>(Distance(rects.centre(a), mid)),
@@ -78,6 +79,7 @@ void FlapStore::Reserve(std::size_t n) {
   mean_gap_.reserve(n);
   sig_.reserve(n);
   bent_.reserve(n);
+  crossed_.reserve(n);
   rect_centre_.reserve(n);
   rect_radius_.reserve(n);
   masked_by_.reserve(n);
@@ -89,6 +91,7 @@ void FlapStore::Clear() {
   mean_gap_.clear();
   sig_.clear();
   bent_.clear();
+  crossed_.clear();
   rect_centre_.clear();
   rect_radius_.clear();
   masked_by_.clear();

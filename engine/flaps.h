@@ -111,13 +111,16 @@ class FlapStore {
   float mean_gap(FlapId f) const { return mean_gap_[f.value]; }
   float sig(FlapId f) const { return sig_[f.value]; }
   bool bent(FlapId f) const { return bent_[f.value] != 0; }
+  // One of its rectangles is crossed by another line (RectangleStore::crossed).
+  bool crossed(FlapId f) const { return crossed_[f.value] != 0; }
   FlapId masked_by(FlapId f) const { return FlapId(masked_by_[f.value]); }
   bool masked(FlapId f) const { return masked_by_[f.value] != FlapId::kInvalid; }
   // The flap's outline: convex hull of its 6 corners.
   std::vector<Vec2> Outline(FlapId f) const;
   std::vector<std::size_t> ColumnSizes() const {
-    return {rect_.size(), geo_.size(),         mean_gap_.size(),    sig_.size(),
-            bent_.size(), rect_centre_.size(), rect_radius_.size(), masked_by_.size()};
+    return {rect_.size(),        geo_.size(),       mean_gap_.size(),
+            sig_.size(),         bent_.size(),      rect_centre_.size(),
+            rect_radius_.size(), masked_by_.size(), crossed_.size()};
   }
 
  private:
@@ -125,7 +128,7 @@ class FlapStore {
   std::vector<std::array<RectangleId, 2>> rect_;
   std::vector<FlapGeometry> geo_;
   std::vector<float> mean_gap_, sig_;
-  std::vector<uint8_t> bent_;
+  std::vector<uint8_t> bent_, crossed_;
   std::vector<std::array<Vec2, 2>> rect_centre_;
   std::vector<std::array<float, 2>> rect_radius_;
   std::vector<uint32_t> masked_by_;

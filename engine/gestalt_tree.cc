@@ -234,6 +234,12 @@ Status GestaltOptions::Validate() const {
   if (!(rectangles.min_support >= 0 && rectangles.min_support <= 10)) {
     return InvalidArgument("rectangles.min_support must be in [0, 10]");
   }
+  if (!(rectangles.crossing_min_cover >= 0 && rectangles.crossing_min_cover <= 1)) {
+    return InvalidArgument("rectangles.crossing_min_cover must be in [0, 1]");
+  }
+  if (!(rectangles.crossing_margin >= 0 && rectangles.crossing_margin <= 0.5)) {
+    return InvalidArgument("rectangles.crossing_margin must be in [0, 0.5]");
+  }
   if (!(rectangles.max_side_angle > 0)) {
     return InvalidArgument("rectangles.max_side_angle must be > 0");
   }

@@ -26,7 +26,7 @@ double RectangleParallelity(const std::array<Vec2, 4>& c, double scale_deg) {
 
 RectangleId RectangleStore::Append(ClosureId closure, const std::array<Vec2, 4>& corners,
                                    const std::array<uint32_t, 4>& ljct, double parallelity,
-                                   double support) {
+                                   double support, bool crossed) {
   const RectangleId id(Size());
   closure_.push_back(closure);
   corners_.push_back(corners);
@@ -43,6 +43,7 @@ RectangleId RectangleStore::Append(ClosureId closure, const std::array<Vec2, 4>&
   }
   inner_radius_.push_back(static_cast<float>(r));
   masked_by_.push_back(RectangleId::kInvalid);
+  crossed_.push_back(crossed ? 1 : 0);
   MaskNew(id.value);
   return id;
 }
@@ -54,6 +55,7 @@ void RectangleStore::Reserve(std::size_t n) {
   for (auto* c : {&parallelity_, &support_, &sig_, &inner_radius_}) c->reserve(n);
   centre_.reserve(n);
   masked_by_.reserve(n);
+  crossed_.reserve(n);
 }
 
 void RectangleStore::Clear() {
@@ -66,6 +68,7 @@ void RectangleStore::Clear() {
   centre_.clear();
   inner_radius_.clear();
   masked_by_.clear();
+  crossed_.clear();
 }
 
 void RectangleStore::MaskNew(uint32_t k) {
@@ -200,7 +203,68 @@ void RectangleFormer::OnClosure(const LineGrouper& g, const ClosureStore& closur
   if (Duplicate(quad)) return;
   const double support = Support(g, closures, c, quad);
   if (support < options_.min_support) return;
-  created.push_back(store_.Append(c, quad, ids, parallelity, support));
+  const bool crossed = options_.crossings && Crossed(g, quad);
+  created.push_back(store_.Append(c, quad, ids, parallelity, support, crossed));
+}
+
+bool RectangleFormer::Crossed(const LineGrouper& g, const std::array<Vec2, 4>& quad) const {
+  double x0 = quad[0].x, x1 = quad[0].x, y0 = quad[0].y, y1 = quad[0].y;
+  for (const Vec2& p : quad) {
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y);
+    y1 = std::max(y1, p.y);
+  }
+  const LineStore& lines = g.lines();
+  for (uint32_t i = 0; i < lines.Size(); ++i) {
+    const LineId id(i);
+    const Vec2 a{lines.x1(id), lines.y1(id)}, b{lines.x2(id), lines.y2(id)};
+    if (std::max(a.x, b.x) < x0 || std::min(a.x, b.x) > x1 || std::max(a.y, b.y) < y0 ||
+        std::min(a.y, b.y) > y1) {
+      continue;
+    }
+    if (CrossesRectangle(quad, a, b, options_)) return true;
+  }
+  return false;
+}
+
+bool CrossesRectangle(const std::array<Vec2, 4>& quad, Vec2 a, Vec2 b,
+                      const RectangleOptions& options) {
+  constexpr double kMinSpanPx = 3;  // a narrower face has no room for a crossing
+  constexpr double kMinSidePx = 3;  // a crossing line keeps this far from the sides
+  const Vec2 d = b - a;
+  const double len = std::hypot(d.x, d.y);
+  if (len < 1) return false;
+  for (int k = 0; k < 2; ++k) {
+    // Sides S = q[k] q[k+1] and S' = q[k+3] q[k+2]; the other two run from S to S'.
+    const Vec2 s0 = quad[k], s1 = quad[(k + 1) % 4], t0 = quad[(k + 3) % 4], t1 = quad[(k + 2) % 4];
+    const Vec2 u = Normalized(s1 - s0);
+    Vec2 n{-u.y, u.x};
+    const Vec2 w = (t0 + t1) * 0.5 - (s0 + s1) * 0.5;
+    if (Dot(w, n) < 0) n = n * -1.0;
+    const double span = Dot(w, n);
+    if (span < kMinSpanPx) continue;
+    const Vec2 side = t0 - s0;
+    const double side_len = std::hypot(side.x, side.y);
+    if (side_len <= 0) continue;
+    const double c = std::min(1.0, std::abs(Dot(d, side)) / (len * side_len));
+    if (std::acos(c) > options.crossing_max_angle) continue;
+    const double ha = Dot(a - s0, n), hb = Dot(b - s0, n);
+    const double lo = std::max(0.0, std::min(ha, hb)), hi = std::min(span, std::max(ha, hb));
+    if (hi - lo < options.crossing_min_cover * span) continue;
+    // Across: where the line's midpoint lies between the two other sides, at its height.
+    const Vec2 m = (a + b) * 0.5;
+    const double f = Dot(m - s0, n) / span;
+    const Vec2 l0 = s0 + (t0 - s0) * f, l1 = s1 + (t1 - s1) * f;
+    const double width = Distance(l0, l1);
+    if (width <= 0) continue;
+    const double x = Dot(m - l0, l1 - l0) / width;
+    if (x >= options.crossing_margin * width && x <= (1 - options.crossing_margin) * width &&
+        x >= kMinSidePx && width - x >= kMinSidePx) {
+      return true;
+    }
+  }
+  return false;
 }
 
 bool RectangleFormer::Duplicate(const std::array<Vec2, 4>& quad) const {

@@ -55,14 +55,34 @@ struct RectangleOptions {
   // grown lines, stands. 2 px is the corner error of fitted lines at 1 px deviation.
   double duplicate_fraction = 0.1;
   double duplicate_min_px = 2.0;
+  // Decision (beyond the reference): a rectangle that another line crosses from one side to
+  // the opposite one is two faces side by side, not one -- two boxes joined by collinear
+  // edges, two floor tiles and their grout, a face with its shadow. It is kept (`crossed`)
+  // but the cubes built on it are invalid. Crossing: a line of the frame within
+  // crossing_max_angle of one pair of sides, over at least crossing_min_cover of the distance
+  // between the other pair, at least crossing_margin of the width (and 3 px) away from the
+  // sides it runs along, so that a box's own inner edges near a side (a thin top's front
+  // edge, 0.1-0.2 of its silhouette's height) do not count. Values from the cubes of the
+  // three synthetic sets at 35000 cycles, marked offline and then in the code
+  // (docs/RESULTS.md, "Crossed rectangles").
+  bool crossings = true;
+  double crossing_min_cover = 0.45;
+  double crossing_margin = 0.25;
+  double crossing_max_angle = 0.3490658503988659;  // 20 deg
 };
+
+// Does a line from (x1, y1) to (x2, y2) cross the quadrilateral `quad` (corners in order) as
+// RectangleOptions::crossings says?
+bool CrossesRectangle(const std::array<Vec2, 4>& quad, Vec2 a, Vec2 b,
+                      const RectangleOptions& options);
 
 class RectangleStore {
  public:
   void Clear();  // keeps the columns' capacity
   void Reserve(std::size_t rectangles);
   RectangleId Append(ClosureId closure, const std::array<Vec2, 4>& corners,
-                     const std::array<uint32_t, 4>& ljct, double parallelity, double support);
+                     const std::array<uint32_t, 4>& ljct, double parallelity, double support,
+                     bool crossed = false);
   uint32_t Size() const { return static_cast<uint32_t>(closure_.size()); }
   ClosureId closure(RectangleId r) const { return closure_[r.value]; }
   Vec2 corner(RectangleId r, int k) const { return corners_[r.value][k]; }
@@ -71,14 +91,16 @@ class RectangleStore {
   float parallelity(RectangleId r) const { return parallelity_[r.value]; }
   float support(RectangleId r) const { return support_[r.value]; }
   float sig(RectangleId r) const { return sig_[r.value]; }
+  // Another line crosses it (RectangleOptions::crossings): its cubes are invalid.
+  bool crossed(RectangleId r) const { return crossed_[r.value] != 0; }
   Vec2 centre(RectangleId r) const { return centre_[r.value]; }
   float inner_radius(RectangleId r) const { return inner_radius_[r.value]; }
   RectangleId masked_by(RectangleId r) const { return RectangleId(masked_by_[r.value]); }
   bool masked(RectangleId r) const { return masked_by_[r.value] != RectangleId::kInvalid; }
   std::vector<std::size_t> ColumnSizes() const {
-    return {closure_.size(),     corners_.size(),      ljct_.size(),
-            parallelity_.size(), support_.size(),      sig_.size(),
-            centre_.size(),      inner_radius_.size(), masked_by_.size()};
+    return {closure_.size(),   corners_.size(), ljct_.size(),   parallelity_.size(),
+            support_.size(),   sig_.size(),     centre_.size(), inner_radius_.size(),
+            masked_by_.size(), crossed_.size()};
   }
 
  private:
@@ -91,6 +113,7 @@ class RectangleStore {
   std::vector<Vec2> centre_;
   std::vector<float> inner_radius_;
   std::vector<uint32_t> masked_by_;
+  std::vector<uint8_t> crossed_;
 };
 
 class RectangleFormer {
@@ -110,6 +133,7 @@ class RectangleFormer {
   double Support(const LineGrouper& g, const ClosureStore& closures, ClosureId c,
                  const std::array<Vec2, 4>& corners);
   bool Duplicate(const std::array<Vec2, 4>& quad) const;
+  bool Crossed(const LineGrouper& g, const std::array<Vec2, 4>& quad) const;
   struct Corner {
     Vec2 p;
     uint32_t id;

@@ -358,6 +358,7 @@ void AddGestaltsJson(const GestaltTree& tree, nlohmann::json& gestalts) {
                   {"parallelity", rects.parallelity(id)},
                   {"support", rects.support(id)},
                   {"sig", rects.sig(id)},
+                  {"crossed", rects.crossed(id)},
                   {"masked_by", IdOrNullJson(rects.masked_by(id))}});
   }
   const FlapStore& flaps = tree.flaps();

@@ -208,6 +208,62 @@ TEST(GestaltTree, TwoFacesGiveAFlapAndNoThreeFaceCube) {
   }
 }
 
+// RectangleOptions::crossings: a line across a quadrilateral, from one side to the opposite
+// one and away from the sides it runs along, crosses it; one near a side (a thin top's front
+// edge), a short one, or one at an angle does not.
+TEST(Rectangles, ALineFromSideToSideCrossesARectangle) {
+  const RectangleOptions o;
+  const std::array<Vec2, 4> quad = {Vec2{100, 100}, Vec2{300, 100}, Vec2{300, 200}, Vec2{100, 200}};
+  EXPECT_TRUE(CrossesRectangle(quad, {200, 102}, {201, 198}, o));   // down the middle
+  EXPECT_TRUE(CrossesRectangle(quad, {160, 95}, {160, 205}, o));    // beyond both sides
+  EXPECT_TRUE(CrossesRectangle(quad, {105, 150}, {295, 151}, o));   // across the other way
+  EXPECT_FALSE(CrossesRectangle(quad, {105, 112}, {295, 112}, o));  // 0.12 of the height
+  EXPECT_FALSE(CrossesRectangle(quad, {200, 110}, {200, 140}, o));  // 0.3 of the height
+  EXPECT_FALSE(CrossesRectangle(quad, {150, 100}, {250, 200}, o));  // 45 degrees
+  EXPECT_FALSE(CrossesRectangle(quad, {100, 100}, {100, 200}, o));  // its own side
+  RectangleOptions lax = o;
+  lax.crossing_min_cover = 0.25;
+  EXPECT_TRUE(CrossesRectangle(quad, {200, 110}, {200, 140}, lax));
+}
+
+// Two panels side by side on one baseline (two boxes' fronts, two floor tiles): the rectangle
+// around both, closed by their collinear top and bottom edges, is crossed by the edge between
+// them; each panel alone is not.
+TEST(GestaltTree, TheRectangleAroundTwoPanelsSideBySideIsCrossed) {
+  cv::Mat img = FlatImage({640, 480}, 40);
+  DrawFace(img, {180, 160}, {140, 0}, {0, 150}, 160);
+  DrawFace(img, {320, 160}, {140, 0}, {0, 150}, 100);
+  for (const bool crossings : {true, false}) {
+    SCOPED_TRACE(crossings);
+    GestaltOptions o;
+    o.rectangles.crossings = crossings;
+    Tree t(img, o);
+    t.tree.Run(Budget::Cycles(kManyCycles));
+    const RectangleStore& rects = t.tree.rectangles();
+    const auto find = [&](const std::vector<Vec2>& truth) {
+      for (uint32_t i = 0; i < rects.Size(); ++i) {
+        bool all = true;
+        for (int q = 0; q < 4; ++q) {
+          all =
+              all && NearestDistance(truth, rects.corner(RectangleId(i), q)) <= kVertexTolerancePx;
+        }
+        if (all) return static_cast<int>(i);
+      }
+      return -1;
+    };
+    const int both = find({{180, 160}, {460, 160}, {460, 310}, {180, 310}});
+    const int left = find({{180, 160}, {320, 160}, {320, 310}, {180, 310}});
+    const int right = find({{320, 160}, {460, 160}, {460, 310}, {320, 310}});
+    ASSERT_GE(both, 0);
+    ASSERT_GE(left, 0);
+    ASSERT_GE(right, 0);
+    EXPECT_EQ(rects.crossed(RectangleId(static_cast<uint32_t>(both))), crossings);
+    EXPECT_FALSE(rects.crossed(RectangleId(static_cast<uint32_t>(left))));
+    EXPECT_FALSE(rects.crossed(RectangleId(static_cast<uint32_t>(right))));
+    ExpectColumnsInSync(rects);
+  }
+}
+
 // Two faces meet at an edge: their inner corners coincide. Two rectangles on either side of
 // one line whose corners along it lie `shift` px apart make a flap while the gap penalty takes
 // at most (1 - FlapOptions::min_sig_fraction) of their sig, and none beyond.
