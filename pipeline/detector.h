@@ -9,7 +9,10 @@
 // calling thread plus the detector's own worker threads, within the options' budget, and
 // returns the frame: its status, lines, junctions and every Gestalt hypothesis, valid until
 // the next call. The detector keeps its buffers, so a robot calling it per camera frame
-// allocates nothing once the image size has been seen. For a sequence of frames that should
+// allocates nothing once the image size has been seen. With StreamOptions::max_size set
+// (`gestalt detect` uses 960), larger images are detected on a scaled-down copy and the
+// frame's coordinates are the copy's: Frame::scale_x / scale_y map them back. For a sequence
+// of frames that should
 // overlap on several cores, use StreamProcessor (pipeline/stream.h); for hypotheses as they
 // appear, set StreamOptions::observer.
 #pragma once

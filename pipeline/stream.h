@@ -35,6 +35,13 @@ namespace gestalt {
 
 struct Frame;
 
+// `gestalt detect`'s working size (StreamOptions::max_size). Decision: the reference's pixel
+// thresholds (line and arc lengths, gaps, junction radii) were set for 640 x 480 cameras. On
+// the HOPE photos (1920 x 1080) the boxes and cans found at 100 ms rise from 2 and 11 at full
+// size to 14 and 57 at 960, with F1 on a plateau from 800 to 1280 and lower at 640 and 1600
+// (docs/RESULTS.md, "Working size"); 960 halves 1080p frames exactly (2 x 2 pixel blocks).
+inline constexpr int kDefaultMaxSize = 960;
+
 // The smallest StreamOptions::max_size: below it a frame holds too few pixels for the 5 x 5
 // gradient and the 10 px minimum line to find much.
 inline constexpr int kMinWorkingSize = 64;
@@ -62,14 +69,11 @@ struct StreamOptions {
   // stage left. Cycles bound the grouping alone (reproducible runs). Both may be set.
   Budget budget = Budget::Milliseconds(100);
   // Frames whose longer side exceeds this many pixels are detected on a copy scaled down to
-  // it (area averaging, inside the frame's budget); Frame::scale_x / scale_y say by how much,
-  // and results are mapped back to the input's pixels by their writer. 0: never scale.
-  // Decision: the reference's pixel thresholds (line and arc lengths, gaps, junction radii)
-  // were set for 640 x 480 cameras. On the HOPE photos (1920 x 1080) the boxes and cans found
-  // at 100 ms rise from 2 and 11 at full size to 14 and 57 at 960, with F1 on a plateau from 800
-  // to 1280 and lower at 640 and 1600 (docs/RESULTS.md, "Working size"); 960 halves 1080p
-  // frames exactly (2 x 2 pixel blocks).
-  int max_size = 960;
+  // it (area averaging, inside the frame's budget). The Frame's Gestalts are then in the
+  // copy's pixels: Frame::scale_x / scale_y (working pixels per input pixel) map them back,
+  // (x + 0.5) / scale_x - 0.5. 0 (the library's default): never scale. `gestalt detect` and
+  // `gestalt bench` use kDefaultMaxSize and write results in the input's pixels.
+  int max_size = 0;
   // Before the first frame, every pool slot processes one synthetic frame of this size, so
   // that buffers are allocated and paged in outside any frame's budget (first-touch costs
   // about 20 ms at 640 x 480 here). Frames of another size still resize inside their

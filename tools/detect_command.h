@@ -27,6 +27,14 @@ enum ExitStatus : int {
   kExitTerminated = 143,      // stopped by SIGTERM; the same
 };
 
+// The stream options the command line starts from: the library's, with frames scaled to
+// kDefaultMaxSize (results are written in the input's pixels).
+inline StreamOptions CommandLineStream() {
+  StreamOptions o;
+  o.max_size = kDefaultMaxSize;
+  return o;
+}
+
 struct DetectOptions {
   std::vector<std::string> inputs;  // image files or folders (not recursive), or one video
   std::optional<int> camera;        // --camera N instead of inputs
@@ -49,7 +57,7 @@ struct DetectOptions {
   OverlayLayers overlay_layers;
   bool quiet = false;  // nothing on stderr but errors
   ImageLimits limits;
-  StreamOptions stream;
+  StreamOptions stream = CommandLineStream();
   // "NAME=VALUE" overrides of tuning options (SettingNames()), applied to `stream` in order.
   std::vector<std::string> settings;
 };
