@@ -61,6 +61,39 @@ TEST(Detector, OneCallFindsTheDrawnCube) {
   EXPECT_GT(f.total_ms, 0.0);
 }
 
+// StreamOptions::max_size: a large image is detected on a copy scaled to it, and the frame
+// says by how much; by default (0) the library works at the image's own size.
+TEST(Detector, MaxSizeDetectsLargeImagesOnAScaledCopy) {
+  const cv::Mat big = CubeImage(0, {1280, 960});
+  StreamOptions o = CycleOptions(1);
+  Detector plain(o);
+  const Frame& full = plain.Detect(big);
+  ASSERT_TRUE(full.status.ok()) << full.status.message();
+  EXPECT_EQ(full.gray.size(), big.size());
+  EXPECT_EQ(full.scale_x, 1.0);
+  o.max_size = 640;
+  Detector scaled(o);
+  const Frame& f = scaled.Detect(big);
+  ASSERT_TRUE(f.status.ok()) << f.status.message();
+  EXPECT_EQ(f.gray.size(), cv::Size(640, 480));
+  EXPECT_EQ(f.scale_x, 0.5);
+  EXPECT_EQ(f.scale_y, 0.5);
+  EXPECT_EQ(f.low_level.summary().width, 640);
+  // The drawn cube (its common vertex at 330, 250 of the big image) is found at half the
+  // place: (330 + 0.5) * 0.5 - 0.5 = 164.75.
+  const std::vector<CubeId> cubes = DetectedCubes(f.gestalts.cubes());
+  ASSERT_FALSE(cubes.empty());
+  bool near = false;
+  for (const CubeId c : cubes) {
+    const Vec2 v = f.gestalts.cubes().geometry(c).v[0];
+    near = near || std::hypot(v.x - 164.75, v.y - 124.75) < 2.0;
+  }
+  EXPECT_TRUE(near);
+  // A bad bound is refused by the options' check.
+  o.max_size = 10;
+  EXPECT_FALSE(o.Validate().ok());
+}
+
 TEST(Detector, OneCallFindsTheDrawnEllipse) {
   cv::Mat image(480, 640, CV_8UC3, cv::Scalar(200, 200, 200));
   cv::ellipse(image, cv::Point(300, 250), cv::Size(120, 60), 30, 0, 360, cv::Scalar(60, 60, 60),
