@@ -78,6 +78,12 @@ struct Setting {
 };
 // Booleans take 0 or 1.
 constexpr Setting kSettings[] = {
+    {"edges.high_factor",
+     [](StreamOptions& o, double v) { o.low_level.edges.high_factor = static_cast<float>(v); }},
+    {"edges.noise_sigmas",
+     [](StreamOptions& o, double v) { o.low_level.edges.noise_sigmas = static_cast<float>(v); }},
+    {"edges.low_ratio",
+     [](StreamOptions& o, double v) { o.low_level.edges.low_ratio = static_cast<float>(v); }},
     {"lines.min_length_px",
      [](StreamOptions& o, double v) { o.low_level.lines.min_length_px = static_cast<float>(v); }},
     {"closures.max_paths",
