@@ -734,10 +734,12 @@ void CubeFormer::FromThreeRectangles(const RectangleStore& rects, const FlapStor
   if (found != 0x7F) return;
   double parallelity, ratio;
   bool crossed = false;
-  for (uint32_t f : flap_ids) crossed = crossed || flaps.crossed(FlapId(f));
-  const bool valid = Measure(options_, geo, parallelity, ratio) && !crossed;
   double flap_sig = 0;
-  for (uint32_t f : flap_ids) flap_sig += flaps.sig(FlapId(f));
+  for (uint32_t f : flap_ids) {
+    crossed = crossed || flaps.crossed(FlapId(f));
+    flap_sig += flaps.sig(FlapId(f));
+  }
+  const bool valid = Measure(options_, geo, parallelity, ratio) && !crossed;
   const double sig = flap_sig / (2.0 * std::max(parallelity, options_.min_parallelity));
   if (Duplicate(geo, CubeKind::kThreeFlaps)) return;
   created.push_back(

@@ -235,6 +235,7 @@ bool CrossesRectangle(const std::array<Vec2, 4>& quad, Vec2 a, Vec2 b,
   const Vec2 d = b - a;
   const double len = std::hypot(d.x, d.y);
   if (len < 1) return false;
+  const double min_cos = std::cos(options.crossing_max_angle);
   for (int k = 0; k < 2; ++k) {
     // Sides S = q[k] q[k+1] and S' = q[k+3] q[k+2]; the other two run from S to S'.
     const Vec2 s0 = quad[k], s1 = quad[(k + 1) % 4], t0 = quad[(k + 3) % 4], t1 = quad[(k + 2) % 4];
@@ -248,7 +249,7 @@ bool CrossesRectangle(const std::array<Vec2, 4>& quad, Vec2 a, Vec2 b,
     const double side_len = std::hypot(side.x, side.y);
     if (side_len <= 0) continue;
     const double c = std::min(1.0, std::abs(Dot(d, side)) / (len * side_len));
-    if (std::acos(c) > options.crossing_max_angle) continue;
+    if (c < min_cos) continue;  // more than crossing_max_angle off the side
     const double ha = Dot(a - s0, n), hb = Dot(b - s0, n);
     const double lo = std::max(0.0, std::min(ha, hb)), hi = std::min(span, std::max(ha, hb));
     if (hi - lo < options.crossing_min_cover * span) continue;

@@ -163,16 +163,14 @@ void StreamProcessor::Compute(Frame& frame) {
     const auto start = std::chrono::steady_clock::now();
     frame.scale_x = frame.scale_y = 1;
     const cv::Size size = WorkingSize(frame.image.size(), options_.max_size);
-    if (size != frame.image.size()) {
-      frame.status = ToGray8(frame.image, frame.full_gray);
-      if (!frame.status.ok()) return;
+    const bool scaled = size != frame.image.size();
+    frame.status = ToGray8(frame.image, scaled ? frame.full_gray : frame.gray);
+    if (!frame.status.ok()) return;
+    if (scaled) {
       frame.status = frame.scaler.Scale(frame.full_gray, size, frame.gray);
       if (!frame.status.ok()) return;
       frame.scale_x = static_cast<double>(size.width) / frame.image.cols;
       frame.scale_y = static_cast<double>(size.height) / frame.image.rows;
-    } else {
-      frame.status = ToGray8(frame.image, frame.gray);
-      if (!frame.status.ok()) return;
     }
     RunLowLevel(ViewOf(frame.gray), options_.low_level, impl_->executor, frame.low_level);
     frame.detect_ms = MsSince(start);
