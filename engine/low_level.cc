@@ -25,6 +25,8 @@ Status LowLevelOptions::Validate() const {
     return InvalidArgument("edges.low_ratio must be in (0, 1]");
   if (!(edges.min_high_grey >= 0)) return InvalidArgument("edges.min_high_grey must be >= 0");
   if (!(edges.noise_sigmas >= 0)) return InvalidArgument("edges.noise_sigmas must be >= 0");
+  if (!(edges.colour_weight >= 0 && edges.colour_weight <= 1))
+    return InvalidArgument("edges.colour_weight must be in [0, 1]");
   if (!(edges.min_magnitude_grey >= 0))
     return InvalidArgument("edges.min_magnitude_grey must be >= 0");
   if (edges.min_chain_edgels < 2) return InvalidArgument("edges.min_chain_edgels must be >= 2");
@@ -62,7 +64,8 @@ void LowLevelFrame::Prepare(int width, int height) {
   height_ = height;
   const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   edge_scratch_.Reserve(width, height);
-  band_rows_.resize(static_cast<std::size_t>(BandCount()) * 2 * static_cast<std::size_t>(width));
+  band_rows_.resize(static_cast<std::size_t>(BandCount()) * kColourGradientTmpRows *
+                    static_cast<std::size_t>(width));
   gray_.resize(pixels);
   band_stats_.resize(static_cast<std::size_t>(BandCount()));
   segments_.Reserve(pixels);
@@ -88,11 +91,19 @@ void LowLevelFrame::Prepare(int width, int height) {
 
 int LowLevelFrame::BandCount() const { return (height_ + kBandRows - 1) / kBandRows; }
 
-void LowLevelFrame::GradientBand(ImageView<const uint8_t> gray, int band) {
+void LowLevelFrame::GradientBand(const LowLevelInput& input, const LowLevelOptions& options,
+                                 int band) {
   const RowRange rows{band * kBandRows, std::min(height_, (band + 1) * kBandRows)};
   const std::size_t w = static_cast<std::size_t>(width_);
-  std::span<int16_t> tmp(band_rows_.data() + static_cast<std::size_t>(band) * 2 * w, 2 * w);
-  ComputeGradientRows(gray, rows, edge_scratch_, tmp);
+  const std::size_t tmp_size = kColourGradientTmpRows * w;
+  std::span<int16_t> tmp(band_rows_.data() + static_cast<std::size_t>(band) * tmp_size, tmp_size);
+  const ImageView<const uint8_t> gray = input.gray;
+  if (options.edges.colour && input.has_colour()) {
+    ComputeColourGradientRows(gray, input.chroma, options.edges.colour_weight, rows, edge_scratch_,
+                              tmp);
+  } else {
+    ComputeGradientRows(gray, rows, edge_scratch_, tmp);
+  }
   // A copy of the band's rows: the Gestalt tree reads grey levels beside lines (the colour
   // factor of junctions, engine/line_grouping.h) after the caller's image may be gone.
   for (int y = rows.begin; y < rows.end; ++y) {
@@ -319,11 +330,11 @@ EdgeMapView LowLevelFrame::edge_map() const {
           gray_.data()};
 }
 
-void RunLowLevelSerial(ImageView<const uint8_t> gray, const LowLevelOptions& options,
+void RunLowLevelSerial(const LowLevelInput& input, const LowLevelOptions& options,
                        LowLevelFrame& frame) {
-  frame.Prepare(gray.width, gray.height);
+  frame.Prepare(input.gray.width, input.gray.height);
   const int bands = frame.BandCount();
-  for (int b = 0; b < bands; ++b) frame.GradientBand(gray, b);
+  for (int b = 0; b < bands; ++b) frame.GradientBand(input, options, b);
   for (int b = 0; b < bands; ++b) frame.SuppressBand(options, b);
   frame.LinkEdges(options);
   for (int c = 0; c < frame.ChainChunkCount(); ++c) frame.SplitChainChunk(options, c);

@@ -10,6 +10,7 @@
 // layer runs the same phases in a oneTBB arena (pipeline/low_level_stage.h).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -33,6 +34,20 @@ struct LowLevelOptions {
   // Turns arcs and ellipses off (a line-only run, e.g. the line-detector comparison).
   bool curves = true;
   Status Validate() const;
+};
+
+// What the stage reads: the grey image and, optionally, two chroma planes of the same size
+// (pipeline/image_io.h ChromaPlanes). With chroma and EdgeOptions::colour, edges come from the
+// colour gradient (kernels/edges.h ComputeColourGradientRows); the grey levels the Gestalt tree
+// reads beside lines stay grey. A grey view converts implicitly: a grey-only input.
+struct LowLevelInput {
+  LowLevelInput(ImageView<const uint8_t> g) : gray(g) {}  // NOLINT(google-explicit-constructor)
+  LowLevelInput(ImageView<const uint8_t> g, const std::array<ImageView<const uint8_t>, 2>& c)
+      : gray(g), chroma(c) {}
+  bool has_colour() const { return chroma[0].data != nullptr; }
+
+  ImageView<const uint8_t> gray;
+  std::array<ImageView<const uint8_t>, 2> chroma{};
 };
 
 struct LowLevelSummary {
@@ -71,7 +86,7 @@ class LowLevelFrame {
   // Phases, in order. Bands: [0, BandCount()); chain chunks: [0, ChainChunkCount()), valid
   // after LinkEdges(); line chunks: [0, LineChunkCount()), valid after CollectPieces().
   int BandCount() const;
-  void GradientBand(ImageView<const uint8_t> gray, int band);
+  void GradientBand(const LowLevelInput& input, const LowLevelOptions& options, int band);
   void SuppressBand(const LowLevelOptions& options, int band);
   void LinkEdges(const LowLevelOptions& options);
   int ChainChunkCount() const;
@@ -100,7 +115,7 @@ class LowLevelFrame {
   int width_ = 0;
   int height_ = 0;
   EdgeScratch edge_scratch_;
-  std::vector<int16_t> band_rows_;       // per band: 2 x width temporaries
+  std::vector<int16_t> band_rows_;       // per band: kColourGradientTmpRows x width temporaries
   std::vector<uint8_t> gray_;            // the frame's grey image, copied band by band
   std::vector<MaximaStats> band_stats_;  // per band, pooled in band order
   EdgeSegmentStore segments_;
@@ -117,7 +132,7 @@ class LowLevelFrame {
 };
 
 // All phases on the calling thread.
-void RunLowLevelSerial(ImageView<const uint8_t> gray, const LowLevelOptions& options,
+void RunLowLevelSerial(const LowLevelInput& input, const LowLevelOptions& options,
                        LowLevelFrame& frame);
 
 }  // namespace gestalt

@@ -78,6 +78,21 @@ GESTALT_ROW_KERNEL void HorizontalPass(const int16_t* __restrict vs, const int16
   }
 }
 
+// Per pixel, the chroma gradient (tx, ty, tm) where its magnitude times weight_q10 / 1024
+// exceeds the one in out (ComputeColourGradientRows).
+GESTALT_ROW_KERNEL void KeepStronger(const int16_t* __restrict tx, const int16_t* __restrict ty,
+                                     const uint16_t* __restrict tm, uint32_t weight_q10,
+                                     int16_t* __restrict out_x, int16_t* __restrict out_y,
+                                     uint16_t* __restrict out_m, int w) {
+  for (int x = kGradientBorder; x < w - kGradientBorder; ++x) {
+    const uint16_t m = static_cast<uint16_t>((tm[x] * weight_q10 + 512) >> 10);
+    const bool take = m > out_m[x];
+    out_x[x] = take ? tx[x] : out_x[x];
+    out_y[x] = take ? ty[x] : out_y[x];
+    out_m[x] = take ? m : out_m[x];
+  }
+}
+
 // Non-maximum suppression of one row (m points at the row; the rows above and below are
 // read too). Row sums fit in 32 bits (width <= 32768, |g| < 2^16).
 GESTALT_ROW_KERNEL void SuppressRow(const uint16_t* __restrict m, const int16_t* __restrict gxr,
@@ -180,6 +195,51 @@ void ComputeGradientRows(ImageView<const uint8_t> gray, RowRange rows, EdgeScrat
       out_m[w - 1 - x] = 0;
     }
     HorizontalPass(vs, vd, out_x, out_y, out_m, w);
+  }
+}
+
+void ComputeColourGradientRows(ImageView<const uint8_t> gray,
+                               std::span<const ImageView<const uint8_t>, 2> chroma,
+                               float colour_weight, RowRange rows, EdgeScratch& scratch,
+                               std::span<int16_t> row_tmp) {
+  const int w = gray.width;
+  const int h = gray.height;
+  for (const ImageView<const uint8_t>& p : chroma) GESTALT_CHECK(p.width == w && p.height == h);
+  GESTALT_CHECK(colour_weight >= 0 && colour_weight <= 1);
+  const uint32_t weight_q10 = static_cast<uint32_t>(std::lround(colour_weight * 1024.0f));
+  GESTALT_CHECK(scratch.width == w && scratch.height == h);
+  GESTALT_CHECK(row_tmp.size() >= kColourGradientTmpRows * static_cast<std::size_t>(w));
+  int16_t* __restrict vs = row_tmp.data();
+  int16_t* __restrict vd = vs + w;
+  int16_t* __restrict tx = vd + w;
+  int16_t* __restrict ty = tx + w;
+  // Signed and unsigned variants of one type may alias: the magnitude row reuses int16 room.
+  uint16_t* __restrict tm = reinterpret_cast<uint16_t*>(ty + w);
+  for (int y = rows.begin; y < rows.end; ++y) {
+    const std::size_t base = static_cast<std::size_t>(y) * w;
+    int16_t* out_x = scratch.gx.data() + base;
+    int16_t* out_y = scratch.gy.data() + base;
+    uint16_t* out_m = scratch.mag.data() + base;
+    if (y < kGradientBorder || y >= h - kGradientBorder || w < 2 * kGradientBorder + 1) {
+      std::fill(out_x, out_x + w, int16_t{0});
+      std::fill(out_y, out_y + w, int16_t{0});
+      std::fill(out_m, out_m + w, uint16_t{0});
+      continue;
+    }
+    for (int x = 0; x < kGradientBorder; ++x) {
+      out_x[x] = out_y[x] = 0;
+      out_m[x] = 0;
+      out_x[w - 1 - x] = out_y[w - 1 - x] = 0;
+      out_m[w - 1 - x] = 0;
+    }
+    VerticalPass(gray.Row(y - 2), gray.Row(y - 1), gray.Row(y), gray.Row(y + 1), gray.Row(y + 2),
+                 vs, vd, w);
+    HorizontalPass(vs, vd, out_x, out_y, out_m, w);
+    for (const ImageView<const uint8_t>& p : chroma) {
+      VerticalPass(p.Row(y - 2), p.Row(y - 1), p.Row(y), p.Row(y + 1), p.Row(y + 2), vs, vd, w);
+      HorizontalPass(vs, vd, tx, ty, tm, w);
+      KeepStronger(tx, ty, tm, weight_q10, out_x, out_y, out_m, w);
+    }
   }
 }
 

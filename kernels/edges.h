@@ -30,6 +30,15 @@ inline constexpr int kGradientBorder = 2;
 inline constexpr int kGradientScale = 48;
 
 struct EdgeOptions {
+  // Edges also from the chromaticity gradient when the input has colour (LowLevelInput; see
+  // ComputeColourGradientRows). Not in the reference, which works on grey. Off: on the
+  // cluttered renders it finds more box edges (lines along 0.678 -> 0.714 of them), but on the
+  // plain-floor sequence it costs 16 of 406 cubes, the chroma of JPEG's half-resolution colour
+  // planes placing silhouettes less exactly (docs/RESULTS.md, "Colour edges").
+  bool colour = false;
+  // A chroma plane's gradient magnitude counts times this weight against the grey one. 0.5 was
+  // the better of 0.5 and 1 on the three rendered sets (docs/RESULTS.md, "Colour edges").
+  float colour_weight = 0.5f;
   // High hysteresis threshold = high_factor x mean magnitude of the non-maximum-suppressed
   // pixels. Reference 2.1 uses 1.0; 0.7 recovers fainter straight edges (recall +3 points on
   // the York Urban train split at equal precision; sweep in docs/RESULTS.md).
@@ -97,6 +106,20 @@ struct HysteresisThresholds {
 // band's own temporary (at least 2 x width values), so concurrent bands never share it.
 void ComputeGradientRows(ImageView<const uint8_t> gray, RowRange rows, EdgeScratch& scratch,
                          std::span<int16_t> row_tmp);
+
+// Temporaries ComputeColourGradientRows needs per band, in rows of width values.
+inline constexpr std::size_t kColourGradientTmpRows = 5;
+
+// The gradient of rows `rows` of one image from its grey image and two chroma planes of the
+// same size (pipeline/image_io.h ChromaPlanes): per pixel, the grey gradient, or the gradient of
+// a chroma plane whose magnitude times colour_weight (in [0, 1]) is larger, with that weighted
+// magnitude. Edges between colours of nearly equal luminance, which the grey gradient misses,
+// keep the contrast of the chroma that tells them apart. `row_tmp`: at least
+// kColourGradientTmpRows x width values.
+void ComputeColourGradientRows(ImageView<const uint8_t> gray,
+                               std::span<const ImageView<const uint8_t>, 2> chroma,
+                               float colour_weight, RowRange rows, EdgeScratch& scratch,
+                               std::span<int16_t> row_tmp);
 
 // Marks the local maxima of |g| along the gradient direction in rows `rows` (needs the
 // gradient of rows rows.begin-1 .. rows.end). Returns the band's statistics.

@@ -221,6 +221,26 @@ Status ToGray8(const cv::Mat& image, cv::Mat& gray) {
   }
 }
 
+bool ChromaPlanes(const cv::Mat& image, std::array<cv::Mat, 2>& planes) {
+  const int channels = image.channels();
+  if (image.depth() != CV_8U || (channels != 3 && channels != 4)) return false;
+  for (cv::Mat& p : planes) p.create(image.rows, image.cols, CV_8UC1);
+  for (int y = 0; y < image.rows; ++y) {
+    const uint8_t* src = image.ptr<uint8_t>(y);
+    uint8_t* __restrict p0 = planes[0].ptr<uint8_t>(y);
+    uint8_t* __restrict p1 = planes[1].ptr<uint8_t>(y);
+    for (int x = 0; x < image.cols; ++x, src += channels) {
+      const float b = src[0], g = src[1], r = src[2];
+      const float scale = kChromaScale / (b + g + r + kChromaDarkOffset);
+      const float c1 = 128.0f + (r - g) * scale;
+      const float c2 = 128.0f + 0.5f * (r + g - 2 * b) * scale;
+      p0[x] = static_cast<uint8_t>(std::clamp(c1 + 0.5f, 0.0f, 255.0f));
+      p1[x] = static_cast<uint8_t>(std::clamp(c2 + 0.5f, 0.0f, 255.0f));
+    }
+  }
+  return true;
+}
+
 void AreaScaler::Build(int in, int out, Axis& axis) {
   if (axis.in == in && axis.out == out) return;
   axis.in = in;

@@ -8,6 +8,7 @@
 // marker (a truncated JPEG is rejected rather than decoded into grey garbage).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <opencv2/core.hpp>
@@ -38,6 +39,19 @@ Status ReadImageFile(const std::filesystem::path& path, const ImageLimits& limit
 // Converts a decoded image to 8-bit grey (luminance, cv::COLOR_BGR2GRAY weights; 16-bit is
 // scaled by 1/257). `gray` is reused when it already has the right size.
 Status ToGray8(const cv::Mat& image, cv::Mat& gray);
+
+// Two chromaticity planes of an 8-bit image of 3 or 4 channels (B, G, R, alpha dropped), each
+// reused when it has the right size already: 128 + kChromaScale (R - G) / (R + G + B + k) and
+// 128 + kChromaScale (R + G - 2B) / (2 (R + G + B + k)), k = kChromaDarkOffset, clamped to
+// [0, 255]. Dividing by the brightness makes them blind to shading (a cylinder's blue shades
+// from dark to light in B, hardly in chroma), the offset keeps the noise of dark pixels from
+// being magnified. False, and the planes untouched, for any other image.
+bool ChromaPlanes(const cv::Mat& image, std::array<cv::Mat, 2>& planes);
+// Full scale of the chroma planes: a pure red pixel is 128 levels from grey in the first.
+inline constexpr float kChromaScale = 128.0f;
+// Brightness offset of the chroma planes, in summed grey levels of the three channels (a mean
+// level of 32): below it, chroma fades towards grey with the brightness.
+inline constexpr float kChromaDarkOffset = 96.0f;
 
 // Scaling an 8-bit grey image down by area averaging (each output pixel is the mean of the
 // input area it covers, partly covered input pixels weighted by their share, as OpenCV's

@@ -2,14 +2,14 @@
 
 namespace gestalt {
 
-void RunLowLevel(ImageView<const uint8_t> gray, const LowLevelOptions& options,
+void RunLowLevel(const LowLevelInput& input, const LowLevelOptions& options,
                  const Executor& executor, LowLevelFrame& frame) {
   if (executor.threads() == 1) {
-    RunLowLevelSerial(gray, options, frame);
+    RunLowLevelSerial(input, options, frame);
     return;
   }
-  frame.Prepare(gray.width, gray.height);
-  executor.For(frame.BandCount(), [&](int b) { frame.GradientBand(gray, b); });
+  frame.Prepare(input.gray.width, input.gray.height);
+  executor.For(frame.BandCount(), [&](int b) { frame.GradientBand(input, options, b); });
   executor.For(frame.BandCount(), [&](int b) { frame.SuppressBand(options, b); });
   frame.LinkEdges(options);
   // Lines and curves share the chains: one loop cuts both (chunk c < chains: lines).

@@ -8,8 +8,8 @@
 
 namespace gestalt {
 
-// Runs the stage for `gray` into `frame`. Call inside executor.Run() when it has threads.
-void RunLowLevel(ImageView<const uint8_t> gray, const LowLevelOptions& options,
+// Runs the stage for `input` into `frame`. Call inside executor.Run() when it has threads.
+void RunLowLevel(const LowLevelInput& input, const LowLevelOptions& options,
                  const Executor& executor, LowLevelFrame& frame);
 
 }  // namespace gestalt

@@ -172,7 +172,19 @@ void StreamProcessor::Compute(Frame& frame) {
       frame.scale_x = static_cast<double>(size.width) / frame.image.cols;
       frame.scale_y = static_cast<double>(size.height) / frame.image.rows;
     }
-    RunLowLevel(ViewOf(frame.gray), options_.low_level, impl_->executor, frame.low_level);
+    frame.has_colour = options_.low_level.edges.colour &&
+                       ChromaPlanes(frame.image, scaled ? frame.full_chroma : frame.chroma);
+    if (frame.has_colour && scaled) {
+      for (int c = 0; c < 2 && frame.status.ok(); ++c) {
+        frame.status = frame.scaler.Scale(frame.full_chroma[c], size, frame.chroma[c]);
+      }
+      if (!frame.status.ok()) return;
+    }
+    const LowLevelInput input =
+        frame.has_colour
+            ? LowLevelInput(ViewOf(frame.gray), {ViewOf(frame.chroma[0]), ViewOf(frame.chroma[1])})
+            : LowLevelInput(ViewOf(frame.gray));
+    RunLowLevel(input, options_.low_level, impl_->executor, frame.low_level);
     frame.detect_ms = MsSince(start);
     const auto group_start = std::chrono::steady_clock::now();
     const LowLevelFrame& ll = frame.low_level;

@@ -94,6 +94,11 @@ struct Frame {
   cv::Mat gray;       // 8-bit grey, what the kernels read (scaled to StreamOptions::max_size)
   cv::Mat full_gray;  // the grey image at the input's size, when `gray` is scaled down
   AreaScaler scaler;  // full_gray -> gray, its tables kept between frames
+  // The chroma planes (ChromaPlanes) at the working size, and at the input's size when
+  // scaled; used when EdgeOptions::colour is on and the image has colour (then has_colour).
+  std::array<cv::Mat, 2> chroma;
+  std::array<cv::Mat, 2> full_chroma;
+  bool has_colour = false;
   // Working pixels per input pixel along x and y (1: not scaled; StreamOptions::max_size).
   double scale_x = 1, scale_y = 1;
   LowLevelFrame low_level;

@@ -78,6 +78,9 @@ struct Setting {
 };
 // Booleans take 0 or 1.
 constexpr Setting kSettings[] = {
+    {"edges.colour", [](StreamOptions& o, double v) { o.low_level.edges.colour = v != 0; }},
+    {"edges.colour_weight",
+     [](StreamOptions& o, double v) { o.low_level.edges.colour_weight = static_cast<float>(v); }},
     {"edges.high_factor",
      [](StreamOptions& o, double v) { o.low_level.edges.high_factor = static_cast<float>(v); }},
     {"edges.noise_sigmas",

@@ -118,7 +118,7 @@ void BM_EllipseFinder(benchmark::State& state, const std::vector<cv::Mat>& image
 void RunFront(const cv::Mat& image, const LowLevelOptions& options, LowLevelFrame& frame) {
   const ImageView<const uint8_t> gray = bench::GreyView(image);
   frame.Prepare(gray.width, gray.height);
-  for (int b = 0; b < frame.BandCount(); ++b) frame.GradientBand(gray, b);
+  for (int b = 0; b < frame.BandCount(); ++b) frame.GradientBand(gray, options, b);
   for (int b = 0; b < frame.BandCount(); ++b) frame.SuppressBand(options, b);
   frame.LinkEdges(options);
 }

@@ -94,7 +94,7 @@ class GestaltEllipseDetector final : public EllipseDetector {
   void Detect(const cv::Mat& gray) override {
     const ImageView<const uint8_t> view = ViewOf(gray);
     frame_.Prepare(view.width, view.height);
-    for (int b = 0; b < frame_.BandCount(); ++b) frame_.GradientBand(view, b);
+    for (int b = 0; b < frame_.BandCount(); ++b) frame_.GradientBand(view, options_, b);
     for (int b = 0; b < frame_.BandCount(); ++b) frame_.SuppressBand(options_, b);
     frame_.LinkEdges(options_);
     // The line branch: the ellipse test reads the edgel noise measured on the lines.

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/image_io.h"
 #include "tests/support/line_records.h"
 #include "tests/support/synthetic_images.h"
 
@@ -221,7 +223,7 @@ TEST(LowLevelFrame, ChunksInAnyOrder) {
   ASSERT_LT(frame.lines().Size(), reference.lines().Size());
   const ImageView<const uint8_t> gray = ViewOfMat(image);
   frame.Prepare(gray.width, gray.height);
-  for (int b = frame.BandCount() - 1; b >= 0; --b) frame.GradientBand(gray, b);
+  for (int b = frame.BandCount() - 1; b >= 0; --b) frame.GradientBand(gray, options, b);
   for (int b = frame.BandCount() - 1; b >= 0; --b) frame.SuppressBand(options, b);
   frame.LinkEdges(options);
   for (int c = frame.ChainChunkCount() - 1; c >= 0; --c) {
@@ -239,6 +241,53 @@ TEST(LowLevelFrame, ChunksInAnyOrder) {
   ExpectSameSummary(frame.summary(), reference.summary());
   EXPECT_EQ(RecordsOf(frame.lines()), RecordsOf(reference.lines()));
   ExpectSameCurves(frame, reference);
+}
+
+// Green against red of the same grey level (BGR2GRAY weights: 0.587 x 100 = 58.7 and
+// 0.299 x 196 = 58.6): the grey gradient sees nothing, the chroma planes a step of about 150.
+TEST(ColourEdges, AnEdgeBetweenColoursOfEqualGreyNeedsTheChromaGradient) {
+  cv::Mat bgr(240, 320, CV_8UC3, cv::Scalar(0, 100, 0));
+  bgr.colRange(160, 320).setTo(cv::Scalar(0, 0, 196));
+  cv::Mat gray;
+  ASSERT_TRUE(ToGray8(bgr, gray).ok());
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(gray, &lo, &hi);
+  ASSERT_LE(hi - lo, 1.0);
+  std::array<cv::Mat, 2> chroma;
+  ASSERT_TRUE(ChromaPlanes(bgr, chroma));
+  EXPECT_GE(std::abs(chroma[0].at<uint8_t>(0, 200) - chroma[0].at<uint8_t>(0, 100)), 120);
+
+  LowLevelOptions options;
+  const LowLevelInput colour(ViewOfMat(gray), {ViewOfMat(chroma[0]), ViewOfMat(chroma[1])});
+  LowLevelFrame frame;
+  RunLowLevelSerial(colour, options, frame);  // colour is off by default
+  EXPECT_EQ(frame.lines().Size(), 0u);
+  options.edges.colour = true;
+  RunLowLevelSerial(ViewOfMat(gray), options, frame);  // no chroma given
+  EXPECT_EQ(frame.lines().Size(), 0u);
+  RunLowLevelSerial(colour, options, frame);
+  ASSERT_EQ(frame.lines().Size(), 1u);
+  const LineId line(0);
+  // Pixel centres at integers: the step between columns 159 and 160 lies at x = 159.5.
+  EXPECT_NEAR(frame.lines().x1(line), 159.5, 0.5);
+  EXPECT_NEAR(frame.lines().x2(line), 159.5, 0.5);
+  EXPECT_GT(std::abs(frame.lines().y2(line) - frame.lines().y1(line)), 200.0f);
+  options.edges.colour_weight = 0;
+  RunLowLevelSerial(colour, options, frame);
+  EXPECT_EQ(frame.lines().Size(), 0u);
+  options.edges.colour_weight = 1.5f;
+  EXPECT_FALSE(options.Validate().ok());
+}
+
+TEST(ColourEdges, ChromaPlanesNeedEightBitColour) {
+  std::array<cv::Mat, 2> chroma;
+  EXPECT_FALSE(ChromaPlanes(cv::Mat(8, 8, CV_8UC1, cv::Scalar(9)), chroma));
+  EXPECT_FALSE(ChromaPlanes(cv::Mat(8, 8, CV_16UC3, cv::Scalar(9, 9, 9)), chroma));
+  EXPECT_TRUE(chroma[0].empty());
+  // Grey pixels have no chroma: both planes at 128; BGRA's alpha is ignored.
+  ASSERT_TRUE(ChromaPlanes(cv::Mat(8, 8, CV_8UC4, cv::Scalar(70, 70, 70, 3)), chroma));
+  EXPECT_EQ(cv::countNonZero(chroma[0] != 128), 0);
+  EXPECT_EQ(cv::countNonZero(chroma[1] != 128), 0);
 }
 
 TEST(Executor, ThreadCount) {
