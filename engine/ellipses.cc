@@ -404,7 +404,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
       const std::size_t p = static_cast<std::size_t>(py) * static_cast<std::size_t>(edges.width) +
                             static_cast<std::size_t>(px);
       if (edges.state[p] != kEdgePixelState) continue;
-      const double gx = edges.gx[p], gy = edges.gy[p];
+      const double gx = edges.edge_gx[p], gy = edges.edge_gy[p];
       const double dot = gx * nx + gy * ny;
       if (dot * dot >= cos2_max * (gx * gx + gy * gy)) return true;
     }

@@ -141,9 +141,12 @@ struct EllipseOptions {
 struct EdgeMapView {
   int width = 0, height = 0;
   const uint8_t* state = nullptr;  // kernels/edges.h: == kEdgePixelState for an edge pixel
-  const int16_t* gx = nullptr;
+  const int16_t* gx = nullptr;     // the grey gradient
   const int16_t* gy = nullptr;
   const uint8_t* gray = nullptr;  // row-major, width x height
+  // The gradient the edges came from: the grey one, or the colour one (EdgeOptions::colour).
+  const int16_t* edge_gx = nullptr;
+  const int16_t* edge_gy = nullptr;
 };
 
 class EllipseStore {

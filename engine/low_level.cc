@@ -58,12 +58,14 @@ Status LowLevelOptions::Validate() const {
   return Status::Ok();
 }
 
-void LowLevelFrame::Prepare(int width, int height) {
+void LowLevelFrame::Prepare(int width, int height, bool colour) {
   GESTALT_CHECK(width >= 0 && height >= 0);
   width_ = width;
   height_ = height;
+  colour_ = colour;
   const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   edge_scratch_.Reserve(width, height);
+  if (colour) edge_scratch_.ReserveColour();
   band_rows_.resize(static_cast<std::size_t>(BandCount()) * kColourGradientTmpRows *
                     static_cast<std::size_t>(width));
   gray_.resize(pixels);
@@ -98,7 +100,8 @@ void LowLevelFrame::GradientBand(const LowLevelInput& input, const LowLevelOptio
   const std::size_t tmp_size = kColourGradientTmpRows * w;
   std::span<int16_t> tmp(band_rows_.data() + static_cast<std::size_t>(band) * tmp_size, tmp_size);
   const ImageView<const uint8_t> gray = input.gray;
-  if (options.edges.colour && input.has_colour()) {
+  if (input.UsesColour(options)) {
+    GESTALT_CHECK(colour_);
     ComputeColourGradientRows(gray, input.chroma, options.edges.colour_weight, rows, edge_scratch_,
                               tmp);
   } else {
@@ -322,17 +325,21 @@ void LowLevelFrame::FindEllipses(const LowLevelOptions& options) {
 }
 
 EdgeMapView LowLevelFrame::edge_map() const {
+  // The grey gradient, also when the edges came from the colour one: what reads the gradient
+  // after the edges (support, shading, folds) measures grey.
   return {width_,
           height_,
           edge_scratch_.state.data(),
+          colour_ ? edge_scratch_.gray_gx.data() : edge_scratch_.gx.data(),
+          colour_ ? edge_scratch_.gray_gy.data() : edge_scratch_.gy.data(),
+          gray_.data(),
           edge_scratch_.gx.data(),
-          edge_scratch_.gy.data(),
-          gray_.data()};
+          edge_scratch_.gy.data()};
 }
 
 void RunLowLevelSerial(const LowLevelInput& input, const LowLevelOptions& options,
                        LowLevelFrame& frame) {
-  frame.Prepare(input.gray.width, input.gray.height);
+  frame.Prepare(input.gray.width, input.gray.height, input.UsesColour(options));
   const int bands = frame.BandCount();
   for (int b = 0; b < bands; ++b) frame.GradientBand(input, options, b);
   for (int b = 0; b < bands; ++b) frame.SuppressBand(options, b);

@@ -45,6 +45,10 @@ struct LowLevelInput {
   LowLevelInput(ImageView<const uint8_t> g, const std::array<ImageView<const uint8_t>, 2>& c)
       : gray(g), chroma(c) {}
   bool has_colour() const { return chroma[0].data != nullptr; }
+  // Whether the stage takes its edges from the colour gradient.
+  bool UsesColour(const LowLevelOptions& options) const {
+    return options.edges.colour && has_colour();
+  }
 
   ImageView<const uint8_t> gray;
   std::array<ImageView<const uint8_t>, 2> chroma{};
@@ -80,8 +84,9 @@ inline constexpr uint32_t kNoiseLineEdgels = 20;
 
 class LowLevelFrame {
  public:
-  // Sizes every buffer for width x height; reallocates only when the image grows.
-  void Prepare(int width, int height);
+  // Sizes every buffer for width x height; reallocates only when the image grows. `colour`:
+  // this frame's edges come from the colour gradient (LowLevelInput, EdgeOptions::colour).
+  void Prepare(int width, int height, bool colour = false);
 
   // Phases, in order. Bands: [0, BandCount()); chain chunks: [0, ChainChunkCount()), valid
   // after LinkEdges(); line chunks: [0, LineChunkCount()), valid after CollectPieces().
@@ -114,6 +119,7 @@ class LowLevelFrame {
  private:
   int width_ = 0;
   int height_ = 0;
+  bool colour_ = false;
   EdgeScratch edge_scratch_;
   std::vector<int16_t> band_rows_;       // per band: kColourGradientTmpRows x width temporaries
   std::vector<uint8_t> gray_;            // the frame's grey image, copied band by band

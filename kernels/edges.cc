@@ -145,6 +145,11 @@ void EdgeScratch::Reserve(int w, int h) {
   walk.reserve(n);
 }
 
+void EdgeScratch::ReserveColour() {
+  gray_gx.resize(gx.size());
+  gray_gy.resize(gy.size());
+}
+
 void EdgelChains::Clear() {
   x.clear();
   y.clear();
@@ -208,6 +213,8 @@ void ComputeColourGradientRows(ImageView<const uint8_t> gray,
   GESTALT_CHECK(colour_weight >= 0 && colour_weight <= 1);
   const uint32_t weight_q10 = static_cast<uint32_t>(std::lround(colour_weight * 1024.0f));
   GESTALT_CHECK(scratch.width == w && scratch.height == h);
+  GESTALT_CHECK(scratch.gray_gx.size() == scratch.gx.size() &&
+                scratch.gray_gy.size() == scratch.gy.size());
   GESTALT_CHECK(row_tmp.size() >= kColourGradientTmpRows * static_cast<std::size_t>(w));
   int16_t* __restrict vs = row_tmp.data();
   int16_t* __restrict vd = vs + w;
@@ -224,6 +231,8 @@ void ComputeColourGradientRows(ImageView<const uint8_t> gray,
       std::fill(out_x, out_x + w, int16_t{0});
       std::fill(out_y, out_y + w, int16_t{0});
       std::fill(out_m, out_m + w, uint16_t{0});
+      std::fill_n(scratch.gray_gx.data() + base, w, int16_t{0});
+      std::fill_n(scratch.gray_gy.data() + base, w, int16_t{0});
       continue;
     }
     for (int x = 0; x < kGradientBorder; ++x) {
@@ -235,6 +244,8 @@ void ComputeColourGradientRows(ImageView<const uint8_t> gray,
     VerticalPass(gray.Row(y - 2), gray.Row(y - 1), gray.Row(y), gray.Row(y + 1), gray.Row(y + 2),
                  vs, vd, w);
     HorizontalPass(vs, vd, out_x, out_y, out_m, w);
+    std::copy(out_x, out_x + w, scratch.gray_gx.data() + base);
+    std::copy(out_y, out_y + w, scratch.gray_gy.data() + base);
     for (const ImageView<const uint8_t>& p : chroma) {
       VerticalPass(p.Row(y - 2), p.Row(y - 1), p.Row(y), p.Row(y + 1), p.Row(y + 2), vs, vd, w);
       HorizontalPass(vs, vd, tx, ty, tm, w);

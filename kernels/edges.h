@@ -32,12 +32,12 @@ inline constexpr int kGradientScale = 48;
 struct EdgeOptions {
   // Edges also from the chromaticity gradient when the input has colour (LowLevelInput; see
   // ComputeColourGradientRows). Not in the reference, which works on grey. Off: on the
-  // cluttered renders it finds more box edges (lines along 0.678 -> 0.714 of them), but on the
-  // plain-floor sequence it costs 16 of 406 cubes, the chroma of JPEG's half-resolution colour
-  // planes placing silhouettes less exactly (docs/RESULTS.md, "Colour edges").
+  // cluttered renders it finds more box edges (lines along 0.678 -> 0.714 of them) and cubes
+  // (+6 or 7 of about 32 over three seeds), but elsewhere it adds false cubes, and loses
+  // cylinders and ellipses (Prasad F 0.742 -> 0.713; docs/RESULTS.md, "Colour edges").
   bool colour = false;
-  // A chroma plane's gradient magnitude counts times this weight against the grey one. 0.5 was
-  // the better of 0.5 and 1 on the three rendered sets (docs/RESULTS.md, "Colour edges").
+  // A chroma plane's gradient magnitude counts times this weight against the grey one. Of 0.5,
+  // 0.7 and 1, 0.5 lost least on the plain-floor sequence (docs/RESULTS.md, "Colour edges").
   float colour_weight = 0.5f;
   // High hysteresis threshold = high_factor x mean magnitude of the non-maximum-suppressed
   // pixels. Reference 2.1 uses 1.0; 0.7 recovers fainter straight edges (recall +3 points on
@@ -66,13 +66,19 @@ struct EdgeOptions {
 struct EdgeScratch {
   int width = 0;
   int height = 0;
-  std::vector<int16_t> gx;     // d/dx, kGradientScale x grey level per pixel
-  std::vector<int16_t> gy;     // d/dy
+  std::vector<int16_t> gx;  // d/dx, kGradientScale x grey level per pixel
+  std::vector<int16_t> gy;  // d/dy
+  // The grey gradient, kept here when gx / gy hold the colour one (ComputeColourGradientRows):
+  // what reads grey shading and folds after the edges (the Gestalt tree) reads these.
+  std::vector<int16_t> gray_gx;
+  std::vector<int16_t> gray_gy;
   std::vector<uint16_t> mag;   // rounded |g|
   std::vector<uint8_t> state;  // per pixel: see EdgelState in edges.cc
   std::vector<int32_t> stack;  // linking work list (pixel indices), width x height
   std::vector<int32_t> walk;   // one walk direction of the current chain (pixel indices)
   void Reserve(int w, int h);
+  // Also sizes gray_gx / gray_gy, for ComputeColourGradientRows.
+  void ReserveColour();
 };
 
 // Histogram of the gradient magnitude of a sample of pixels, for the noise estimate:
@@ -111,11 +117,12 @@ void ComputeGradientRows(ImageView<const uint8_t> gray, RowRange rows, EdgeScrat
 inline constexpr std::size_t kColourGradientTmpRows = 5;
 
 // The gradient of rows `rows` of one image from its grey image and two chroma planes of the
-// same size (pipeline/image_io.h ChromaPlanes): per pixel, the grey gradient, or the gradient of
-// a chroma plane whose magnitude times colour_weight (in [0, 1]) is larger, with that weighted
-// magnitude. Edges between colours of nearly equal luminance, which the grey gradient misses,
-// keep the contrast of the chroma that tells them apart. `row_tmp`: at least
-// kColourGradientTmpRows x width values.
+// same size (pipeline/image_io.h ChromaPlanes) into gx / gy / mag: per pixel, the grey
+// gradient, or the gradient of a chroma plane whose magnitude times colour_weight (in [0, 1])
+// is larger, with that weighted magnitude. Edges between colours of nearly equal luminance,
+// which the grey gradient misses, keep the contrast of the chroma that tells them apart. The
+// grey gradient goes to gray_gx / gray_gy (call scratch.ReserveColour() first). `row_tmp`: at
+// least kColourGradientTmpRows x width values.
 void ComputeColourGradientRows(ImageView<const uint8_t> gray,
                                std::span<const ImageView<const uint8_t>, 2> chroma,
                                float colour_weight, RowRange rows, EdgeScratch& scratch,

@@ -8,7 +8,7 @@ void RunLowLevel(const LowLevelInput& input, const LowLevelOptions& options,
     RunLowLevelSerial(input, options, frame);
     return;
   }
-  frame.Prepare(input.gray.width, input.gray.height);
+  frame.Prepare(input.gray.width, input.gray.height, input.UsesColour(options));
   executor.For(frame.BandCount(), [&](int b) { frame.GradientBand(input, options, b); });
   executor.For(frame.BandCount(), [&](int b) { frame.SuppressBand(options, b); });
   frame.LinkEdges(options);

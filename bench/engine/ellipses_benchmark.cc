@@ -53,7 +53,9 @@ struct EllipseCase {
   int width = 0, height = 0;
   std::vector<uint8_t> state;
   std::vector<int16_t> gx, gy;
-  EdgeMapView edges() const { return {width, height, state.data(), gx.data(), gy.data()}; }
+  EdgeMapView edges() const {
+    return {width, height, state.data(), gx.data(), gy.data(), nullptr, gx.data(), gy.data()};
+  }
 };
 
 std::vector<EllipseCase> PrepareCases(const std::vector<cv::Mat>& images,

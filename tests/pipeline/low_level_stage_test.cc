@@ -272,6 +272,11 @@ TEST(ColourEdges, AnEdgeBetweenColoursOfEqualGreyNeedsTheChromaGradient) {
   EXPECT_NEAR(frame.lines().x1(line), 159.5, 0.5);
   EXPECT_NEAR(frame.lines().x2(line), 159.5, 0.5);
   EXPECT_GT(std::abs(frame.lines().y2(line) - frame.lines().y1(line)), 200.0f);
+  // What reads the gradient after the edges (shading, folds) sees the grey one: flat here.
+  const EdgeMapView map = frame.edge_map();
+  const std::size_t at = 120 * static_cast<std::size_t>(map.width) + 160;
+  EXPECT_LE(std::abs(map.gx[at]) + std::abs(map.gy[at]), 2 * kGradientScale);
+  EXPECT_GT(std::abs(map.edge_gx[at]), 50 * kGradientScale);
   options.edges.colour_weight = 0;
   RunLowLevelSerial(colour, options, frame);
   EXPECT_EQ(frame.lines().Size(), 0u);
