@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "kernels/check.h"
+#include "kernels/fast_math.h"
 
 namespace gestalt {
 namespace {
@@ -92,7 +93,7 @@ double SilhouetteGap(const Ellipse& e, Vec2 p) {
   const Vec2 u = EllipseAxis(e), n{-u.y, u.x};
   const Vec2 d = p - Vec2{e.cx, e.cy};
   const double x = Dot(d, u), y = Dot(d, n);
-  const double r = std::hypot(x, y);
+  const double r = Hypot(x, y);
   if (r <= 0) return e.b;
   const double q = std::sqrt((x * x) / (e.a * e.a) + (y * y) / (e.b * e.b));  // 1 on S
   return r * (1 / q - 1);

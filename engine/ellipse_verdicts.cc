@@ -10,6 +10,7 @@
 #include "engine/ext_ellipses.h"
 #include "engine/geometry.h"
 #include "kernels/edges.h"
+#include "kernels/fast_math.h"
 
 namespace gestalt {
 namespace {
@@ -119,7 +120,7 @@ double InteriorShading(const EdgeMapView& g, const Ellipse& e) {
     // The outward normal: the gradient of the implicit form, (cos t / a, sin t / b) in the
     // ellipse's frame.
     Vec2 normal_dir = u * (std::cos(t) / e.a) + n * (std::sin(t) / e.b);
-    normal_dir = normal_dir * (1.0 / std::hypot(normal_dir.x, normal_dir.y));
+    normal_dir = normal_dir * (1.0 / Hypot(normal_dir.x, normal_dir.y));
     double best = -1;
     for (int r = -kRimReachPx; r <= kRimReachPx; ++r) {
       const Vec2 q = p + normal_dir * static_cast<double>(r);

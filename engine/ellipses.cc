@@ -7,6 +7,7 @@
 
 #include "kernels/check.h"
 #include "kernels/edges.h"
+#include "kernels/fast_math.h"
 
 namespace gestalt {
 namespace {
@@ -180,14 +181,14 @@ void EllipseFinder::FindStrips(const LineStore& lines, float line_tolerance_px,
     const StripLine& p = strip_lines_[i];
     const LineId lp(p.line);
     const double px = lines.x2(lp) - lines.x1(lp), py = lines.y2(lp) - lines.y1(lp);
-    const double plen = std::hypot(px, py);
+    const double plen = Hypot(px, py);
     for (std::size_t j = i + 1; j < strip_lines_.size() && strip_lines_[j].mx - p.mx <= reach;
          ++j) {
       const StripLine& q = strip_lines_[j];
       if (std::abs(q.my - p.my) > reach) continue;
       const LineId lq(q.line);
       double qx = lines.x2(lq) - lines.x1(lq), qy = lines.y2(lq) - lines.y1(lq);
-      const double qlen = std::hypot(qx, qy);
+      const double qlen = Hypot(qx, qy);
       if (std::abs(px * qy - py * qx) > sin_max * plen * qlen) continue;
       if (px * qx + py * qy < 0) {
         qx = -qx;
@@ -195,7 +196,7 @@ void EllipseFinder::FindStrips(const LineStore& lines, float line_tolerance_px,
       }
       // Mean direction (u) and its normal (n).
       double ux = px / plen + qx / qlen, uy = py / plen + qy / qlen;
-      const double un = std::hypot(ux, uy);
+      const double un = Hypot(ux, uy);
       ux /= un;
       uy /= un;
       const double nx = -uy, ny = ux;
@@ -291,7 +292,7 @@ void EllipseFinder::FindLinks(const ArcStore& arcs, const EdgeMapView& edges,
           const float range = std::clamp(std::max(reach_a, reach(b)), options.min_link_gap_px,
                                          options.max_link_gap_px);
           const float vx = gb.sx - ga.ex, vy = gb.sy - ga.ey;
-          const float gap = std::hypot(vx, vy);
+          const float gap = Hypot(vx, vy);
           if (gap > range) continue;
           // Turn of the tangent from a's end to b's start, positive in the arcs' own sense.
           const float turn =
@@ -425,6 +426,13 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
   const auto axes_ok = [&](const Ellipse& e) {
     return e.b >= options.min_semi_minor_px && e.b >= options.min_axis_ratio * e.a;
   };
+  // Ramanujan's first approximation of the perimeter (reference 2.6 uses the coarser
+  // pi (1.5 (a + b) - sqrt(a b))) against min_perimeter_px.
+  const auto large_enough = [&](const Ellipse& e) {
+    const double perimeter =
+        std::numbers::pi * (3.0 * (e.a + e.b) - std::sqrt((3.0 * e.a + e.b) * (e.a + 3.0 * e.b)));
+    return perimeter >= options.min_perimeter_px;
+  };
   // The tests shared by arc groups and strips that pass axes_ok: perimeter (unless `strip`),
   // the RMS distance `rms` of the evidence's edgels, support on the edge map.
   const auto judge = [&](const Ellipse& e, float covered, float rms, bool strip, Verdict& v) {
@@ -438,13 +446,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     const float rms_limit =
         strip ? std::max(max_rms, line_tolerance_px / std::sqrt(3.0f)) : max_rms;
     if (tested < least_coverage || rms > rms_limit) return false;
-    if (!strip) {
-      // Ramanujan's first approximation of the perimeter (reference 2.6 uses the coarser
-      // pi (1.5 (a + b) - sqrt(a b))).
-      const double perimeter =
-          std::numbers::pi * (3.0 * (e.a + e.b) - std::sqrt((3.0 * e.a + e.b) * (e.a + 3.0 * e.b)));
-      if (perimeter < options.min_perimeter_px) return false;
-    }
+    if (!strip && !large_enough(e)) return false;
     const EllipseFrame f(e);
     // Support: the perimeter sampled about every pixel of arc length.
     int samples = 0, supported = 0;
@@ -454,12 +456,12 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
       const double y = e.cy + e.a * ct * f.s + e.b * st * f.c;
       const double lx = ct / e.a, ly = st / e.b;  // normal in the ellipse's frame
       double nx = lx * f.c - ly * f.s, ny = lx * f.s + ly * f.c;
-      const double norm = std::hypot(nx, ny);
+      const double norm = Hypot(nx, ny);
       nx /= norm;
       ny /= norm;
       ++samples;
       supported += is_supported(x, y, nx, ny) ? 1 : 0;
-      t += 1.0 / std::hypot(e.a * st, e.b * ct);
+      t += 1.0 / Hypot(e.a * st, e.b * ct);
     }
     const float support =
         samples > 0 ? static_cast<float>(supported) / static_cast<float>(samples) : 0.0f;
@@ -485,6 +487,8 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     }
     const float covered = coverage.Fraction();
     if (covered < least_coverage) return false;
+    // judge() tests the perimeter too; first here, it spares the edgel loop below.
+    if (!large_enough(e)) return false;
     // Root mean square distance of the group's edgels from the ellipse.
     double sum2 = 0;
     uint32_t count = 0;
@@ -665,7 +669,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
         if (out.masked_by(other).valid()) continue;
         const Ellipse& o = out.ellipse(other);
         const double limit = options.duplicate_fraction * std::min(o.b, cand.e.b);
-        if (std::hypot(o.cx - cand.e.cx, o.cy - cand.e.cy) <= limit &&
+        if (Hypot(o.cx - cand.e.cx, o.cy - cand.e.cy) <= limit &&
             std::abs(o.a - cand.e.a) <= limit && std::abs(o.b - cand.e.b) <= limit) {
           by = other;
         }

@@ -7,6 +7,7 @@
 
 #include "engine/ext_ellipses.h"
 #include "kernels/edges.h"
+#include "kernels/fast_math.h"
 #include "kernels/lines.h"
 
 namespace gestalt {
@@ -170,7 +171,7 @@ void LineGrouper::Prepare(const LineStore& lines, const EdgeSegmentStore& segmen
   ellipse_base_ = n * kSearchLinesPerLine;
   search_.Reserve(static_cast<std::size_t>(ellipse_base_) + 4 * static_cast<std::size_t>(n_ell));
   index_.Prepare(width_, height_, ellipse_base_ + 4 * n_ell);
-  const double border = std::hypot(width_, height_) + 2;
+  const double border = Hypot(static_cast<double>(width_), static_cast<double>(height_)) + 2;
   for (uint32_t i = 0; i < n; ++i) {
     const Vec p0 = Point(i, 0), p1 = Point(i, 1), d = Dir(i);
     const auto ix = [](double v) { return static_cast<int32_t>(std::lround(v)); };
@@ -296,7 +297,7 @@ LineGrouper::Vec LineGrouper::Point(uint32_t line, int end) const {
 LineGrouper::Vec LineGrouper::Dir(uint32_t line) const {
   const LineId id(line);
   const double dx = lines_.x2(id) - lines_.x1(id), dy = lines_.y2(id) - lines_.y1(id);
-  const double len = std::max(1e-9, std::hypot(dx, dy));
+  const double len = std::max(1e-9, Hypot(dx, dy));
   return {dx / len, dy / len};
 }
 
@@ -618,7 +619,7 @@ bool LineGrouper::CreateCollinearity(uint32_t i, int ei, uint32_t j, int ej, boo
   }
   const Vec p0 = Point(i, ei), p1 = Point(j, ej);
   const double gx = p1.x - p0.x, gy = p1.y - p0.y;
-  const double dist = std::hypot(gx, gy);
+  const double dist = Hypot(gx, gy);
   const double gap = std::max(1.0, dist);
   double gap_cor = gap;
   if (links_.has_t(i, ei) && links_.has_t(j, ej)) {
@@ -635,7 +636,7 @@ bool LineGrouper::CreateCollinearity(uint32_t i, int ei, uint32_t j, int ej, boo
         ++found;
       }
     }
-    if (found == 2) gap_cor = std::max(1.0, gap - std::hypot(tx[1] - tx[0], ty[1] - ty[0]));
+    if (found == 2) gap_cor = std::max(1.0, gap - Hypot(tx[1] - tx[0], ty[1] - ty[0]));
   }
   const Vec a = Tangent(i, ei), b = Tangent(j, ej);
   const double len0 = std::max(1.0, static_cast<double>(lines_.length(LineId(i))));
@@ -692,7 +693,7 @@ void LineGrouper::CreateE(SearchLineId ellipse_line, SearchLineId line) {
   if (search_.kind(line) == SearchKind::kEdge) {
     // The line itself: its end nearer to the vertex (reference 4.5).
     const Vec p0 = Point(PieceAt(orig, 0), 0), p1 = Point(PieceAt(orig, 1), 1);
-    end = std::hypot(p0.x - v.x, p0.y - v.y) <= std::hypot(p1.x - v.x, p1.y - v.y) ? 0 : 1;
+    end = Hypot(p0.x - v.x, p0.y - v.y) <= Hypot(p1.x - v.x, p1.y - v.y) ? 0 : 1;
   } else {
     end = EndOf(search_.kind(line));
   }
@@ -766,7 +767,7 @@ bool LineGrouper::CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform, d
   const double cx = pi.x + si * ti.x, cy = pi.y + si * ti.y;
   // Arms: line i is the RIGHT arm if cross(bisector, -t_i) < 0 (4.4).
   double bx = -ti.x - tj.x, by = -ti.y - tj.y;
-  const double bl = std::hypot(bx, by);
+  const double bl = Hypot(bx, by);
   if (bl > 1e-12) {
     bx /= bl;
     by /= bl;
@@ -774,7 +775,7 @@ bool LineGrouper::CreateL(uint32_t i, int ei, uint32_t j, int ej, bool inform, d
   const bool i_right = Cross(bx, by, -ti.x, -ti.y) < 0;
   const uint32_t left = i_right ? j : i, right = i_right ? i : j;
   const int left_end = i_right ? ej : ei, right_end = i_right ? ei : ej;
-  const double r = std::max(1.0, std::hypot(rx, ry));
+  const double r = std::max(1.0, Hypot(rx, ry));
   const double n = 2.0 * lines_.Size();
   // f_col: the arms' inner sides (4.4), the sides facing the other arm.
   const double f_col =

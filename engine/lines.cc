@@ -1,6 +1,7 @@
 #include "engine/lines.h"
 
 #include "kernels/check.h"
+#include "kernels/fast_math.h"
 
 namespace gestalt {
 
@@ -34,7 +35,7 @@ void LineStore::SetGeometry(LineId id, float x1, float y1, float x2, float y2) {
   y1_[i] = y1;
   x2_[i] = x2;
   y2_[i] = y2;
-  length_[i] = std::hypot(x2 - x1, y2 - y1);
+  length_[i] = Hypot(x2 - x1, y2 - y1);
 }
 
 namespace {

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <span>
 
+#include "kernels/fast_math.h"
+
 namespace gestalt {
 namespace {
 constexpr float kSqrt2 = 1.41421356f;
@@ -305,7 +307,7 @@ void LowLevelFrame::FitArcChunk(int chunk) {
     double sum2 = 0;
     for (uint32_t i = first; i <= last; ++i) {
       m.Add(frame, xs[i], ys[i]);
-      const double d = std::hypot(xs[i] - c.cx, ys[i] - c.cy) - c.r;
+      const double d = Hypot(xs[i] - c.cx, ys[i] - c.cy) - c.r;
       sum2 += d * d;
     }
     g.rms = static_cast<float>(std::sqrt(sum2 / n));

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kernels/fast_math.h"
+
 namespace gestalt {
 
 namespace {
@@ -233,7 +235,7 @@ bool CrossesRectangle(const std::array<Vec2, 4>& quad, Vec2 a, Vec2 b,
   constexpr double kMinSpanPx = 3;  // a narrower face has no room for a crossing
   constexpr double kMinSidePx = 3;  // a crossing line keeps this far from the sides
   const Vec2 d = b - a;
-  const double len = std::hypot(d.x, d.y);
+  const double len = Hypot(d.x, d.y);
   if (len < 1) return false;
   const double min_cos = std::cos(options.crossing_max_angle);
   for (int k = 0; k < 2; ++k) {
@@ -246,7 +248,7 @@ bool CrossesRectangle(const std::array<Vec2, 4>& quad, Vec2 a, Vec2 b,
     const double span = Dot(w, n);
     if (span < kMinSpanPx) continue;
     const Vec2 side = t0 - s0;
-    const double side_len = std::hypot(side.x, side.y);
+    const double side_len = Hypot(side.x, side.y);
     if (side_len <= 0) continue;
     const double c = std::min(1.0, std::abs(Dot(d, side)) / (len * side_len));
     if (c < min_cos) continue;  // more than crossing_max_angle off the side

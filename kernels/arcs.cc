@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "kernels/check.h"
+#include "kernels/fast_math.h"
 
 namespace gestalt {
 namespace {
@@ -76,7 +77,7 @@ bool CircleThrough(double x1, double y1, double x2, double y2, double x3, double
   const double uy = (bx * q2 - qx * b2) / d;
   out.cx = x1 + ux;
   out.cy = y1 + uy;
-  out.r = std::hypot(ux, uy);
+  out.r = Hypot(ux, uy);
   return std::isfinite(out.r);
 }
 

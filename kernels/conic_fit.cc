@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "kernels/check.h"
+#include "kernels/fast_math.h"
 
 namespace gestalt {
 namespace {
@@ -35,7 +36,7 @@ bool ConicToEllipse(const std::array<double, 6>& conic, Ellipse& out) {
   if (!(f0 < 0)) return false;  // empty (imaginary) ellipse or a single point
   // Eigenvalues of Q, both positive; the smaller one through the determinant to avoid the
   // cancellation in (trace - root) / 2.
-  const double root = std::hypot(qa - qc, qb);
+  const double root = Hypot(qa - qc, qb);
   const double lambda_max = 0.5 * (qa + qc + root);
   const double lambda_min = 0.25 * disc / lambda_max;
   // With Q = R(t) diag(l1, l2) R(t)^T: a - c = (l1 - l2) cos 2t and b = (l1 - l2) sin 2t, so
