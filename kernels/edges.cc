@@ -162,6 +162,27 @@ void EdgelChains::Reserve(std::size_t edgels, std::size_t chains) {
   chain_end.reserve(chains);
 }
 
+namespace {
+// Zeroes the whole gradient row y if it lies within kGradientBorder of the top or bottom (or
+// the image is too narrow for the operator) and returns true; else zeroes only its border
+// columns, which the horizontal pass does not write.
+bool ZeroBorder(int y, int w, int h, int16_t* out_x, int16_t* out_y, uint16_t* out_m) {
+  if (y < kGradientBorder || y >= h - kGradientBorder || w < 2 * kGradientBorder + 1) {
+    std::fill_n(out_x, w, int16_t{0});
+    std::fill_n(out_y, w, int16_t{0});
+    std::fill_n(out_m, w, uint16_t{0});
+    return true;
+  }
+  for (int x = 0; x < kGradientBorder; ++x) {
+    out_x[x] = out_y[x] = 0;
+    out_m[x] = 0;
+    out_x[w - 1 - x] = out_y[w - 1 - x] = 0;
+    out_m[w - 1 - x] = 0;
+  }
+  return false;
+}
+}  // namespace
+
 // Smoothing and derivative are separable: [1 4 6 4 1] (binomial, sigma = 1) across, and
 // [-1 -2 0 2 1] ([1 2 1] smoothing convolved with a central difference) along the derivative.
 // This is the 3x3 Sobel operator applied after [1 2 1]^2 pre-smoothing, i.e. a sigma ~ 1
@@ -181,24 +202,9 @@ void ComputeGradientRows(ImageView<const uint8_t> gray, RowRange rows, EdgeScrat
     int16_t* out_x = scratch.gx.data() + base;
     int16_t* out_y = scratch.gy.data() + base;
     uint16_t* out_m = scratch.mag.data() + base;
-    if (y < kGradientBorder || y >= h - kGradientBorder || w < 2 * kGradientBorder + 1) {
-      std::fill(out_x, out_x + w, int16_t{0});
-      std::fill(out_y, out_y + w, int16_t{0});
-      std::fill(out_m, out_m + w, uint16_t{0});
-      continue;
-    }
-    const uint8_t* r0 = gray.Row(y - 2);
-    const uint8_t* r1 = gray.Row(y - 1);
-    const uint8_t* r2 = gray.Row(y);
-    const uint8_t* r3 = gray.Row(y + 1);
-    const uint8_t* r4 = gray.Row(y + 2);
-    VerticalPass(r0, r1, r2, r3, r4, vs, vd, w);
-    for (int x = 0; x < kGradientBorder; ++x) {
-      out_x[x] = out_y[x] = 0;
-      out_m[x] = 0;
-      out_x[w - 1 - x] = out_y[w - 1 - x] = 0;
-      out_m[w - 1 - x] = 0;
-    }
+    if (ZeroBorder(y, w, h, out_x, out_y, out_m)) continue;
+    VerticalPass(gray.Row(y - 2), gray.Row(y - 1), gray.Row(y), gray.Row(y + 1), gray.Row(y + 2),
+                 vs, vd, w);
     HorizontalPass(vs, vd, out_x, out_y, out_m, w);
   }
 }
@@ -227,19 +233,10 @@ void ComputeColourGradientRows(ImageView<const uint8_t> gray,
     int16_t* out_x = scratch.gx.data() + base;
     int16_t* out_y = scratch.gy.data() + base;
     uint16_t* out_m = scratch.mag.data() + base;
-    if (y < kGradientBorder || y >= h - kGradientBorder || w < 2 * kGradientBorder + 1) {
-      std::fill(out_x, out_x + w, int16_t{0});
-      std::fill(out_y, out_y + w, int16_t{0});
-      std::fill(out_m, out_m + w, uint16_t{0});
+    if (ZeroBorder(y, w, h, out_x, out_y, out_m)) {
       std::fill_n(scratch.gray_gx.data() + base, w, int16_t{0});
       std::fill_n(scratch.gray_gy.data() + base, w, int16_t{0});
       continue;
-    }
-    for (int x = 0; x < kGradientBorder; ++x) {
-      out_x[x] = out_y[x] = 0;
-      out_m[x] = 0;
-      out_x[w - 1 - x] = out_y[w - 1 - x] = 0;
-      out_m[w - 1 - x] = 0;
     }
     VerticalPass(gray.Row(y - 2), gray.Row(y - 1), gray.Row(y), gray.Row(y + 1), gray.Row(y + 2),
                  vs, vd, w);
