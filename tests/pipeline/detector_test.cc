@@ -94,6 +94,28 @@ TEST(Detector, MaxSizeDetectsLargeImagesOnAScaledCopy) {
   EXPECT_FALSE(o.Validate().ok());
 }
 
+// A green square on red of the same grey level (BGR2GRAY: 0.587 x 100 and 0.299 x 196), large
+// enough to be scaled down: only colour edges see it, on chroma planes scaled with the grey.
+TEST(Detector, ColourEdgesOnAScaledFrame) {
+  cv::Mat image(960, 1280, CV_8UC3, cv::Scalar(0, 0, 196));
+  image(cv::Rect(400, 300, 400, 300)).setTo(cv::Scalar(0, 100, 0));
+  StreamOptions o = CycleOptions(1);
+  o.max_size = 640;
+  Detector grey(o);
+  const Frame& g = grey.Detect(image);
+  ASSERT_TRUE(g.status.ok()) << g.status.message();
+  EXPECT_FALSE(g.has_colour);
+  EXPECT_EQ(g.low_level.lines().Size(), 0u);
+  o.low_level.edges.colour = true;
+  Detector colour(o);
+  const Frame& c = colour.Detect(image);
+  ASSERT_TRUE(c.status.ok()) << c.status.message();
+  EXPECT_TRUE(c.has_colour);
+  EXPECT_EQ(c.chroma[0].size(), cv::Size(640, 480));
+  EXPECT_EQ(c.chroma[1].size(), cv::Size(640, 480));
+  EXPECT_GE(c.low_level.lines().Size(), 4u);  // the square's sides, at half the size
+}
+
 TEST(Detector, OneCallFindsTheDrawnEllipse) {
   cv::Mat image(480, 640, CV_8UC3, cv::Scalar(200, 200, 200));
   cv::ellipse(image, cv::Point(300, 250), cv::Size(120, 60), 30, 0, 360, cv::Scalar(60, 60, 60),
