@@ -71,7 +71,7 @@ struct RectangleOptions {
   double crossing_max_angle = 0.3490658503988659;  // 20 deg
 };
 
-// Does a line from (x1, y1) to (x2, y2) cross the quadrilateral `quad` (corners in order) as
+// Does the line from a to b cross the quadrilateral `quad` (corners in order) as
 // RectangleOptions::crossings says?
 bool CrossesRectangle(const std::array<Vec2, 4>& quad, Vec2 a, Vec2 b,
                       const RectangleOptions& options);

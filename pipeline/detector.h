@@ -12,9 +12,8 @@
 // allocates nothing once the image size has been seen. With StreamOptions::max_size set
 // (`gestalt detect` uses 960), larger images are detected on a scaled-down copy and the
 // frame's coordinates are the copy's: Frame::scale_x / scale_y map them back. For a sequence
-// of frames that should
-// overlap on several cores, use StreamProcessor (pipeline/stream.h); for hypotheses as they
-// appear, set StreamOptions::observer.
+// of frames that should overlap on several cores, use StreamProcessor (pipeline/stream.h);
+// for hypotheses as they appear, set StreamOptions::observer.
 #pragma once
 
 #include <opencv2/core.hpp>
