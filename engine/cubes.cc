@@ -46,7 +46,7 @@ int Evidence(CubeKind k) {
 CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
                          const std::array<uint32_t, 3>& flaps, uint32_t closing_l,
                          double parallelity, double ratio, double sig, bool valid, double edge_step,
-                         bool fold_runs_on, double front_shading) {
+                         bool fold_runs_on, double front_shading, const SeenFaces* seen_faces) {
   const CubeId id(Size());
   kind_.push_back(kind);
   geo_.push_back(geo);
@@ -81,6 +81,16 @@ CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
   hull_radius_.push_back(static_cast<float>(reach));
   masked_by_.push_back(CubeId::kInvalid);
   claimed_by_.push_back(CubeId::kInvalid);
+  if (seen_faces != nullptr) {
+    seen_index_.push_back(static_cast<uint32_t>(seen_faces_.size()));
+    seen_faces_.push_back(*seen_faces);
+    double area = 0;
+    for (const auto& face : *seen_faces) area += std::abs(PolygonArea(face));
+    seen_area_.push_back(static_cast<float>(area));
+  } else {
+    seen_index_.push_back(kNoSeenFaces);
+    seen_area_.push_back(hull_area_.back());
+  }
   MaskNew(id.value);
   return id;
 }
@@ -106,6 +116,9 @@ void CubeStore::Reserve(std::size_t n) {
   centre_.reserve(n);
   masked_by_.reserve(n);
   claimed_by_.reserve(n);
+  seen_index_.reserve(n);
+  seen_area_.reserve(n);
+  seen_faces_.reserve(n);
 }
 
 void CubeStore::Clear() {
@@ -128,6 +141,9 @@ void CubeStore::Clear() {
   hull_radius_.clear();
   masked_by_.clear();
   claimed_by_.clear();
+  seen_index_.clear();
+  seen_area_.clear();
+  seen_faces_.clear();
 }
 
 void CubeStore::MaskNew(uint32_t k) {
@@ -141,9 +157,7 @@ void CubeStore::MaskNew(uint32_t k) {
     // The outlines' intersection, once per pair (0 when they cannot meet).
     double inter = 0;
     if (by_overlap && Distance(centre_[k], centre_[i]) < hull_radius_[k] + hull_radius_[i]) {
-      inter = ConvexIntersectionArea<kCubeClipVertices>(
-          std::span<const Vec2>(hull_[k].data(), hull_size_[k]),
-          std::span<const Vec2>(hull_[i].data(), hull_size_[i]));
+      inter = SeenIntersection(k, i);
     }
     const auto masks = [&](uint32_t j, uint32_t m) {
       if (valid_[j] == 0 || !stronger(j, m)) return false;
@@ -159,8 +173,33 @@ void CubeStore::MaskNew(uint32_t k) {
   }
 }
 
+double CubeStore::SeenIntersection(uint32_t a, uint32_t b) const {
+  const auto outline = [&](uint32_t c) {
+    return std::span<const Vec2>(hull_[c].data(), hull_size_[c]);
+  };
+  const SeenFaces* fa = seen_faces(CubeId(a));
+  const SeenFaces* fb = seen_faces(CubeId(b));
+  if (fa == nullptr && fb == nullptr) {
+    return ConvexIntersectionArea<kCubeClipVertices>(outline(a), outline(b));
+  }
+  if (fa == nullptr) {
+    std::swap(fa, fb);
+    std::swap(a, b);
+  }
+  // a has seen faces (disjoint quadrilaterals): sum their overlaps with b's region.
+  double sum = 0;
+  for (const auto& face : *fa) {
+    if (fb == nullptr) {
+      sum += ConvexIntersectionArea<kCubeClipVertices>(face, outline(b));
+    } else {
+      for (const auto& other : *fb) sum += ConvexIntersectionArea<kCubeClipVertices>(face, other);
+    }
+  }
+  return sum;
+}
+
 double CubeStore::Covered(uint32_t i, double intersection) const {
-  return hull_area_[i] > 0 ? intersection / hull_area_[i] : 0;
+  return seen_area_[i] > 0 ? intersection / seen_area_[i] : 0;
 }
 
 void ClaimByCylinders(CubeStore& cubes, CylinderStore& cylinders, std::span<const uint8_t> weak,
@@ -234,6 +273,7 @@ void CubeFormer::Reserve(uint32_t cubes, uint32_t keys, uint32_t candidates, uin
   seen_.Reserve(keys);
   candidates_.reserve(candidates);
   flap_of_pair_.Reserve(flaps);  // at most one key per flap
+  cut_pairs_.reserve(flaps);
 }
 
 bool CubeFormer::Measure(const CubeOptions& o, CubeGeometry& geo, double& parallelity,
@@ -328,6 +368,7 @@ double CubeFormer::FlapEdgeStep(const FlapGeometry& geo) const {
 void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const FlapStore& flaps,
                         FlapId f, std::vector<CubeId>& created) {
   created.clear();
+  cut_pairs_.clear();
   const RectangleId a = flaps.rectangle(f, 0), b = flaps.rectangle(f, 1);
   const auto key = [](RectangleId x, RectangleId y) {
     return (static_cast<uint64_t>(std::min(x.value, y.value)) << 32) | std::max(x.value, y.value);
@@ -352,7 +393,10 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
     }
     if (open_f1 == open_f || open_f1 == shared) continue;
     const uint32_t* f2 = flap_of_pair_.Find(key(open_f, open_f1));
-    if (f2 == nullptr) continue;
+    if (f2 == nullptr) {
+      if (options_.cut_faces) cut_pairs_.push_back({o, shared.value});
+      continue;
+    }
     triple = true;
     FromThreeRectangles(rects, flaps, {f.value, o, *f2}, {shared, open_f, open_f1}, created);
   }
@@ -384,7 +428,18 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
   // none when the fold runs on (CubeOptions::fold_extension), and none for a flap without a
   // bend (a thin top seen from its height): its faces' edges leave the common edge in nearly
   // opposite directions, and the third face predicted from them is a sliver along one side.
-  if (triple || fold_runs_on || !flaps.bent(f)) return;
+  if (triple) return;
+  // Way 6: the new flap closed by an earlier one's cut face, or the earlier one by the new one's.
+  for (const auto& [o, shared] : cut_pairs_) {
+    if (!fold_runs_on && flaps.bent(f) &&
+        TryCutFace(rects, flaps, f, FlapId(o), RectangleId(shared), created)) {
+      continue;
+    }
+    if (flaps.bent(FlapId(o)) && !FoldRunsOn(rects, flaps, FlapId(o))) {
+      TryCutFace(rects, flaps, FlapId(o), f, RectangleId(shared), created);
+    }
+  }
+  if (fold_runs_on || !flaps.bent(f)) return;
   for (int k = 0; k < 2; ++k) {
     const Vec2 c = geo.inner[k], r = geo.outer[0][k], q = geo.outer[1][k];
     const Vec2 p = r + q - c;
@@ -416,6 +471,53 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
     }
     if (!cand.closed) candidates_.push_back(cand);
   }
+}
+
+bool CubeFormer::TryCutFace(const RectangleStore& rects, const FlapStore& flaps, FlapId whole,
+                            FlapId cut, RectangleId shared, std::vector<CubeId>& created) {
+  const FlapGeometry& g = flaps.geometry(whole);
+  const FlapGeometry& h = flaps.geometry(cut);
+  const int ge = flaps.rectangle(whole, 0) == shared ? 0 : 1;  // E's index in each flap
+  const int he = flaps.rectangle(cut, 0) == shared ? 0 : 1;
+  const RectangleId x_rect = flaps.rectangle(whole, 1 - ge), y_rect = flaps.rectangle(cut, 1 - he);
+  double min_side = 1e300;
+  for (const RectangleId r : {shared, x_rect, y_rect}) {
+    const auto& q = rects.corners(r);
+    for (int k = 0; k < 4; ++k) min_side = std::min(min_side, Distance(q[k], q[(k + 1) % 4]));
+  }
+  const double tol = std::max(options_.merge_min_px, options_.merge_fraction * min_side);
+  for (int k = 0; k < 2; ++k) {
+    // C: the corner of E where both flaps' common edges end; e: E's other corner on the cut
+    // flap's common edge; x: X's corner next to C, the far end of the edge X and the third
+    // face share.
+    const Vec2 c = g.inner[k], e = g.outer[ge][k], x = g.outer[1 - ge][k];
+    for (int m = 0; m < 2; ++m) {
+      if (Distance(h.inner[m], c) > tol || Distance(h.inner[1 - m], e) > tol) continue;
+      // Y's sides leave C and e along C -> x, and end short of x.
+      const Vec2 y = h.outer[1 - he][m], ye = h.outer[1 - he][1 - m];
+      const Vec2 along = x - c;
+      const double length = Norm(along);
+      if (length <= 0 || DirectedAngle(y - c, along) > options_.close_angle ||
+          DirectedAngle(ye - e, along) > options_.close_angle) {
+        continue;
+      }
+      if (Dot(y - c, along) / length > options_.max_cut_fraction * length) continue;
+      CubeGeometry cube;
+      cube.v = {c,         g.inner[1 - k],    g.outer[0][k], g.outer[1][k], g.outer[0][1 - k],
+                e + x - c, g.outer[1][1 - k], Vec2{}};
+      double parallelity, ratio;
+      const bool valid = Measure(options_, cube, parallelity, ratio) && !flaps.crossed(whole) &&
+                         !flaps.crossed(cut);
+      const double sig =
+          3.0 * flaps.sig(whole) / (2.0 * std::max(parallelity, options_.min_parallelity));
+      if (Duplicate(cube, CubeKind::kClosedFlap)) return true;
+      const SeenFaces seen = {rects.corners(shared), rects.corners(x_rect), rects.corners(y_rect)};
+      created.push_back(store_.Append(CubeKind::kClosedFlap, cube, {whole.value, cut.value, kNone},
+                                      kNone, parallelity, ratio, sig, valid, -1, false, -1, &seen));
+      return true;
+    }
+  }
+  return false;
 }
 
 void CubeFormer::OnLJunction(const LineGrouper& g, const FlapStore& flaps, uint32_t l,

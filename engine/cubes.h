@@ -49,11 +49,23 @@
 //     ellipse's polygon and makes no cube. sig = 10 * mean side support * 100 exp(-(sum of the 3
 //     pair angles) / 20 deg), the scale of a rectangle's (support x parallelity), below a flap of
 //     two faces.
+//  6. Decision (beyond the reference): way 2 also closes a flap F = {E, X} on a strip of its
+//     third face. A box behind another shows two faces whole and the third cut off by the
+//     occluder's edge; the strip left is a rectangle Y that makes a flap {E, Y} with E along
+//     E's other edge at C (C, e = oE(C) within the merge tolerance of that flap's common edge),
+//     whose sides leave C and e along C -> x = oX(C) (within close_angle) and end short of x
+//     (CubeOptions::max_cut_fraction); X and Y make no flap (else way 1 holds). The cube is way
+//     2's, F23 = e + x - C, sig = 3 sig(F) / (2 parallelity); its parts are F and {E, Y}. Its
+//     outline holds the hidden part of the third face, which lies behind the occluder, so
+//     masking measures its overlaps on the three rectangles seen (CubeStore::seen_faces), in
+//     both directions. Seen on playground-seq: the red box behind the gold one (frames
+//     118-147), whose two-face cubes the gold box's cubes masked (docs/RESULTS.md, "Cut faces").
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "engine/closures.h"
@@ -161,6 +173,12 @@ struct CubeOptions {
   // 345 / 25 -> 349 / 28 (TP / FP), 32 / 5 -> 34 / 5, 32 / 27 -> 33 / 31 on playground-seq,
   // playground and clutter, playground-seq's ellipses 121 / 8 -> 124 / 8; cubes unchanged.
   bool weak_cubes_claim = false;
+  // Way 6 (header): a flap closed by the visible part of its third face, which an occluder
+  // cuts -- a box behind another shows two whole faces and a strip of the third. The strip
+  // reaches at most max_cut_fraction of the way along the edge it shares with a whole face
+  // (more is the whole face, way 1's). false: off.
+  bool cut_faces = true;
+  double max_cut_fraction = 0.7;  // 1 - merge_fraction: a shorter strip is no whole face
   // Way 3: the fold between a cuboid's two faces ends at the outline's corners; a line of a
   // tiled or checkered floor runs on through them. A two-face cube whose common edge is
   // covered by edgels (min_edge_support, within 1 px) beyond both of its ends, from
@@ -202,6 +220,9 @@ struct CubeGeometry {
   std::array<Vec2, 8> v;
 };
 
+// Three faces as quadrilaterals (corners in order): what was seen of a cube with a cut face.
+using SeenFaces = std::array<std::array<Vec2, 4>, 3>;
+
 class CubeStore {
  public:
   void Clear();  // keeps the columns' capacity
@@ -212,9 +233,13 @@ class CubeStore {
   // measured. `fold_runs_on`: for kTwoFaces, the flap's fold runs on (CubeOptions::
   // fold_extension), which keeps the cube invalid. `front_shading`: for kTwoFaces of a flap
   // without a bend, FrontShading (CubeOptions::max_front_shading); -1: not measured.
+  // `seen_faces`: for a cube whose third face an occluder cuts (way 6), its three faces as
+  // seen; masking then measures overlaps on them, not on the outline, whose hidden part lies
+  // behind the occluder (CubeOptions::cut_faces).
   CubeId Append(CubeKind kind, const CubeGeometry& geo, const std::array<uint32_t, 3>& flaps,
                 uint32_t closing_l, double parallelity, double ratio, double sig, bool valid,
-                double edge_step = -1, bool fold_runs_on = false, double front_shading = -1);
+                double edge_step = -1, bool fold_runs_on = false, double front_shading = -1,
+                const SeenFaces* seen_faces = nullptr);
   uint32_t Size() const { return static_cast<uint32_t>(kind_.size()); }
   CubeKind kind(CubeId c) const { return kind_[c.value]; }
   // The mean of the 6 outline vertices and their largest distance from it (the reference's
@@ -222,7 +247,8 @@ class CubeStore {
   Vec2 centre(CubeId c) const { return centre_[c.value]; }
   float radius(CubeId c) const { return radius_[c.value]; }
   const CubeGeometry& geometry(CubeId c) const { return geo_[c.value]; }
-  // Flaps used (way 2: one flap, the other two entries invalid).
+  // Flaps used (way 2: one flap, the other two entries invalid; way 6: the closed flap and the
+  // cut face's flap, the third invalid).
   uint32_t flap(CubeId c, int k) const { return flaps_[c.value][k]; }
   uint32_t closing_l_junction(CubeId c) const { return closing_l_[c.value]; }
   float parallelity(CubeId c) const { return parallelity_[c.value]; }
@@ -231,6 +257,11 @@ class CubeStore {
   float edge_step(CubeId c) const { return edge_step_[c.value]; }
   float front_shading(CubeId c) const { return front_shading_[c.value]; }
   bool fold_runs_on(CubeId c) const { return fold_runs_on_[c.value] != 0; }
+  // Way 6: the faces seen (the third one cut by an occluder); null for every other cube.
+  const SeenFaces* seen_faces(CubeId c) const {
+    const uint32_t k = seen_index_[c.value];
+    return k == kNoSeenFaces ? nullptr : &seen_faces_[k];
+  }
   // Passed the geometry tests (8.3; a two-face cube: the edge step, CubeOptions::min_edge_step,
   // and a fold that ends, CubeOptions::fold_extension); invalid cubes are kept but masked.
   bool valid(CubeId c) const { return valid_[c.value] != 0; }
@@ -249,12 +280,17 @@ class CubeStore {
             parallelity_.size(),   ratio_.size(),     sig_.size(),          edge_step_.size(),
             front_shading_.size(), valid_.size(),     fold_runs_on_.size(), centre_.size(),
             radius_.size(),        hull_.size(),      hull_size_.size(),    hull_area_.size(),
-            hull_radius_.size(),   masked_by_.size(), claimed_by_.size()};
+            hull_radius_.size(),   masked_by_.size(), claimed_by_.size(),   seen_index_.size(),
+            seen_area_.size()};
   }
 
  private:
+  static constexpr uint32_t kNoSeenFaces = 0xFFFFFFFFu;
   void MaskNew(uint32_t k);
-  // The fraction of cube i's outline that an intersection of this area covers (MaskNew).
+  // The area two cubes' seen regions share: their outlines', or a cut-face cube's seen faces.
+  double SeenIntersection(uint32_t a, uint32_t b) const;
+  // The fraction of cube i's seen region (outline, or seen faces) that an intersection of this
+  // area covers (MaskNew).
   double Covered(uint32_t i, double intersection) const;
   double mask_overlap_ = 0.3;  // CubeOptions::mask_overlap
   std::vector<CubeKind> kind_;
@@ -271,6 +307,11 @@ class CubeStore {
   std::vector<float> hull_area_, hull_radius_;
   std::vector<uint32_t> masked_by_;
   std::vector<uint32_t> claimed_by_;
+  // Per cube: an index into seen_faces_ (kNoSeenFaces: none), and the area masking measures
+  // its share on (the outline's, or the seen faces' sum).
+  std::vector<uint32_t> seen_index_;
+  std::vector<float> seen_area_;
+  std::vector<SeenFaces> seen_faces_;
 };
 
 // Across classes, redone from scratch: every unmasked cube of evidence 0 whose bounding box
@@ -325,6 +366,10 @@ class CubeFormer {
   };
   bool TryClose(const LineGrouper& g, const FlapStore& flaps, Candidate& c, uint32_t l,
                 std::vector<CubeId>& created);
+  // Way 6: closes flap `whole` = (E, X) by `cut` = (E, Y), Y a strip of the third face along
+  // X's edge at their common corner of E; true if a cube (or its duplicate) stands there.
+  bool TryCutFace(const RectangleStore& rects, const FlapStore& flaps, FlapId whole, FlapId cut,
+                  RectangleId shared, std::vector<CubeId>& created);
   void FromThreeRectangles(const RectangleStore& rects, const FlapStore& flaps,
                            const std::array<uint32_t, 3>& flap_ids,
                            const std::array<RectangleId, 3>& r, std::vector<CubeId>& created);
@@ -352,6 +397,9 @@ class CubeFormer {
   CubeStore store_;
   std::vector<Vec2> outline_;  // scratch for OnClosure
   std::vector<Candidate> candidates_;
+  // OnFlap's scratch: earlier flaps sharing a rectangle (the second entry) with the new one
+  // and no third flap between their other rectangles, for way 6.
+  std::vector<std::pair<uint32_t, uint32_t>> cut_pairs_;
   FlatHashMap64 flap_of_pair_;  // sorted rectangle ids (min << 32 | max) -> the first flap
   FlatHashMap64 seen_;
 };

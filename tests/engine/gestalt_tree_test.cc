@@ -208,6 +208,29 @@ TEST(GestaltTree, TwoFacesGiveAFlapAndNoThreeFaceCube) {
   }
 }
 
+// Way 6 (CubeOptions::cut_faces): a box behind another shows its left and top faces whole and
+// a strip of its right face; the box in front hides the rest, its top edge along the hidden
+// box's fold. The strip closes the flap of the two whole faces into a cube whose outline is
+// the whole box's; without the rule, only two-face cubes stand there.
+TEST(GestaltTree, ABoxBehindAnotherIsClosedByTheStripOfItsThirdFace) {
+  cv::Mat img = FlatImage({640, 480}, 40);
+  const DrawnCube behind = StandardCube({250, 230});
+  DrawCube(img, behind, {140, 210, 90});
+  // The occluder: a face whose top edge runs 1 px under the fold c -> c + e2, from 0.3 of it on.
+  const Vec2 down{0, 1};
+  const Vec2 q0 = behind.c + behind.e[2] * 0.3 + down, q1 = behind.c + behind.e[2] * 1.4 + down;
+  FillPolygon(img, {P(q0), P(q1), P(q1 + Vec2{0, 150}), P(q0 + Vec2{0, 150})}, 175);
+  for (const bool cut_faces : {true, false}) {
+    GestaltOptions o;
+    o.cubes.cut_faces = cut_faces;
+    Tree t(img, o);
+    t.tree.Run(Budget::Cycles(kManyCycles));
+    EXPECT_EQ(MatchingCubes(t.tree, behind, /*need_three_faces=*/true), cut_faces ? 1 : 0)
+        << "cut_faces " << cut_faces;
+    ExpectColumnsInSync(t.tree.cubes());
+  }
+}
+
 // RectangleOptions::crossings: a line across a quadrilateral, from one side to the opposite
 // one and away from the sides it runs along, crosses it; one near a side (a thin top's front
 // edge), a short one, or one at an angle does not.
@@ -608,6 +631,44 @@ TEST(GestaltTree, MaskingSparesABoxBesideAStrongerOne) {
     } else {
       EXPECT_EQ(store.masked_by(big), small);  // the reference's rule
     }
+    EXPECT_TRUE(store.masked(copy));
+    ExpectColumnsInSync(store);
+  }
+}
+
+// A cube with a cut face (way 6) is masked, and masks, by the faces it was seen with: the
+// stronger box in front, which holds its hidden part, does not mask it; a weaker two-face
+// copy of it does not stand.
+TEST(GestaltTree, MaskingMeasuresACutFaceCubeOnItsSeenFaces) {
+  const DrawnCube k = StandardCube({250, 230});
+  CubeGeometry behind = Layout(k);
+  behind.v[7] = k.c + k.e[0] + k.e[1] + k.e[2];
+  const auto face = [](Vec2 c, Vec2 a, Vec2 b) {
+    return std::array<Vec2, 4>{c, c + a, c + a + b, c + b};
+  };
+  // The left and top faces, and the first 0.3 of the right one.
+  const Vec2 q0 = k.c + k.e[2] * 0.3;
+  const SeenFaces seen = {face(k.c, k.e[0], k.e[1]), face(k.c, k.e[1], k.e[2]),
+                          face(k.c, k.e[2] * 0.3, k.e[0])};
+  // In front: a box whose left face starts at q0 and whose top rises less steeply than the
+  // hidden box's fold, so it covers the rest of the right face and none of the seen faces.
+  const DrawnCube front_k{q0 + Vec2{60, 10}, {Vec2{0, 140}, Vec2{-60, -10}, Vec2{90, -30}}};
+  CubeGeometry front = Layout(front_k);
+  front.v[7] = front_k.c + front_k.e[0] + front_k.e[1] + front_k.e[2];
+  const uint32_t none = CubeId::kInvalid;
+  for (const bool with_faces : {true, false}) {
+    CubeStore store;
+    // The hidden 0.7 of the right face is a quarter of the outline: mask at a fifth.
+    store.set_mask_overlap(0.2);
+    const CubeId strong =
+        store.Append(CubeKind::kThreeFlaps, front, {0, 1, 2}, none, 0.1, 1.0, 3000.0, true);
+    const CubeId cut = store.Append(CubeKind::kClosedFlap, behind, {3, 4, none}, none, 0.1, 1.0,
+                                    900.0, true, -1, false, -1, with_faces ? &seen : nullptr);
+    EXPECT_EQ(store.masked(cut), !with_faces) << "with_faces " << with_faces;
+    EXPECT_FALSE(store.masked(strong));
+    EXPECT_EQ(store.seen_faces(cut) != nullptr, with_faces);
+    const CubeId copy =
+        store.Append(CubeKind::kTwoFaces, behind, {5, none, none}, none, 0.0, 1.0, 300.0, true);
     EXPECT_TRUE(store.masked(copy));
     ExpectColumnsInSync(store);
   }
