@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
                   "Time budget per image in ms: edges, lines and grouping (wall clock)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--budget-cycles", detect.budget_cycles,
+  cmd->add_option("--budget-cycles,--cycles", detect.budget_cycles,
                   "Grow exactly this many cycles instead (reproducible: same output at any "
                   "thread count)")
       ->check(CLI::NonNegativeNumber);
@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false)
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  bcmd->add_option("--budget-cycles", bench.budget_cycles,
+  bcmd->add_option("--budget-cycles,--cycles", bench.budget_cycles,
                    "One cycle budget instead of the ms budgets")
       ->check(CLI::NonNegativeNumber);
   bcmd->add_option("--max-in-flight", bench.detect.frames_in_flight,
