@@ -429,47 +429,49 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
   // bend (a thin top seen from its height): its faces' edges leave the common edge in nearly
   // opposite directions, and the third face predicted from them is a sliver along one side.
   if (triple) return;
-  // Way 6: the new flap closed by an earlier one's cut face, or the earlier one by the new one's.
-  for (const auto& [o, shared] : cut_pairs_) {
-    if (!fold_runs_on && flaps.bent(f) &&
-        TryCutFace(rects, flaps, f, FlapId(o), RectangleId(shared), created)) {
-      continue;
-    }
-    if (flaps.bent(FlapId(o)) && !FoldRunsOn(rects, flaps, FlapId(o))) {
-      TryCutFace(rects, flaps, FlapId(o), f, RectangleId(shared), created);
+  if (!fold_runs_on && flaps.bent(f)) {
+    for (int k = 0; k < 2; ++k) {
+      const Vec2 c = geo.inner[k], r = geo.outer[0][k], q = geo.outer[1][k];
+      const Vec2 p = r + q - c;
+      Candidate cand{f.value,
+                     k,
+                     p,
+                     std::max(options_.close_min_px,
+                              options_.close_fraction * std::min(Distance(r, c), Distance(q, c))),
+                     Normalized(r - p),
+                     Normalized(q - p),
+                     false};
+      for (uint32_t l = 0; l < g.l_junctions().Size() && !cand.closed; ++l) {
+        TryClose(g, flaps, cand, l, created);
+      }
+      if (!cand.closed && options_.edge_closing && Distance(r, p) >= options_.min_edge_px &&
+          Distance(q, p) >= options_.min_edge_px &&
+          EdgeSupport(r, p) >= options_.min_edge_support &&
+          EdgeSupport(q, p) >= options_.min_edge_support) {
+        cand.closed = true;
+        CubeGeometry cube;
+        cube.v = {c, geo.inner[1 - k], r, q, geo.outer[0][1 - k], p, geo.outer[1][1 - k], Vec2{}};
+        double parallelity, ratio;
+        const bool valid = Measure(options_, cube, parallelity, ratio) && !flaps.crossed(f);
+        const double sig =
+            3.0 * flaps.sig(f) / (2.0 * std::max(parallelity, options_.min_parallelity));
+        if (!Duplicate(cube, CubeKind::kClosedFlap)) {
+          created.push_back(store_.Append(CubeKind::kClosedFlap, cube, {f.value, kNone, kNone},
+                                          kNone, parallelity, ratio, sig, valid));
+        }
+      }
+      if (!cand.closed) candidates_.push_back(cand);
     }
   }
+  // Way 6, after ways 2 and 4 (a corner they close is seen, and keeps their cube): the new flap
+  // closed by an earlier one's cut face, or the earlier one by the new one's. Both flaps bend
+  // and end at their corners, as way 2 asks of its flap.
   if (fold_runs_on || !flaps.bent(f)) return;
-  for (int k = 0; k < 2; ++k) {
-    const Vec2 c = geo.inner[k], r = geo.outer[0][k], q = geo.outer[1][k];
-    const Vec2 p = r + q - c;
-    Candidate cand{f.value,
-                   k,
-                   p,
-                   std::max(options_.close_min_px,
-                            options_.close_fraction * std::min(Distance(r, c), Distance(q, c))),
-                   Normalized(r - p),
-                   Normalized(q - p),
-                   false};
-    for (uint32_t l = 0; l < g.l_junctions().Size() && !cand.closed; ++l) {
-      TryClose(g, flaps, cand, l, created);
+  for (const auto& [o, shared] : cut_pairs_) {
+    if (!flaps.bent(FlapId(o)) || FoldRunsOn(rects, flaps, FlapId(o))) continue;
+    if (!TryCutFace(rects, flaps, f, FlapId(o), RectangleId(shared), created)) {
+      TryCutFace(rects, flaps, FlapId(o), f, RectangleId(shared), created);
     }
-    if (!cand.closed && options_.edge_closing && Distance(r, p) >= options_.min_edge_px &&
-        Distance(q, p) >= options_.min_edge_px && EdgeSupport(r, p) >= options_.min_edge_support &&
-        EdgeSupport(q, p) >= options_.min_edge_support) {
-      cand.closed = true;
-      CubeGeometry cube;
-      cube.v = {c, geo.inner[1 - k], r, q, geo.outer[0][1 - k], p, geo.outer[1][1 - k], Vec2{}};
-      double parallelity, ratio;
-      const bool valid = Measure(options_, cube, parallelity, ratio) && !flaps.crossed(f);
-      const double sig =
-          3.0 * flaps.sig(f) / (2.0 * std::max(parallelity, options_.min_parallelity));
-      if (!Duplicate(cube, CubeKind::kClosedFlap)) {
-        created.push_back(store_.Append(CubeKind::kClosedFlap, cube, {f.value, kNone, kNone}, kNone,
-                                        parallelity, ratio, sig, valid));
-      }
-    }
-    if (!cand.closed) candidates_.push_back(cand);
   }
 }
 
@@ -501,7 +503,8 @@ bool CubeFormer::TryCutFace(const RectangleStore& rects, const FlapStore& flaps,
           DirectedAngle(ye - e, along) > options_.close_angle) {
         continue;
       }
-      if (Dot(y - c, along) / length > options_.max_cut_fraction * length) continue;
+      const double most = options_.max_cut_fraction * length;
+      if (Dot(y - c, along) / length > most || Dot(ye - e, along) / length > most) continue;
       CubeGeometry cube;
       cube.v = {c,         g.inner[1 - k],    g.outer[0][k], g.outer[1][k], g.outer[0][1 - k],
                 e + x - c, g.outer[1][1 - k], Vec2{}};
@@ -511,7 +514,11 @@ bool CubeFormer::TryCutFace(const RectangleStore& rects, const FlapStore& flaps,
       const double sig =
           3.0 * flaps.sig(whole) / (2.0 * std::max(parallelity, options_.min_parallelity));
       if (Duplicate(cube, CubeKind::kClosedFlap)) return true;
-      const SeenFaces seen = {rects.corners(shared), rects.corners(x_rect), rects.corners(y_rect)};
+      // The faces as the flaps merged their corners: E and X share C -> V1, E and Y C -> e.
+      const Vec2 v1 = g.inner[1 - k];
+      const SeenFaces seen = {{{c, v1, g.outer[ge][1 - k], e},
+                               {c, v1, g.outer[1 - ge][1 - k], x},
+                               {h.inner[m], h.inner[1 - m], ye, y}}};
       created.push_back(store_.Append(CubeKind::kClosedFlap, cube, {whole.value, cut.value, kNone},
                                       kNone, parallelity, ratio, sig, valid, -1, false, -1, &seen));
       return true;

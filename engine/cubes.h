@@ -21,8 +21,9 @@
 // (2 parallelity) (way 2: 3 sig(flap) / (2 parallelity)). Masking (incremental, exact): cube i
 // is masked by the strongest valid j stronger than i whose outline covers at least
 // CubeOptions::mask_overlap of i's (decision; the reference: whose centre lies within i's
-// radius, mask_overlap 0); decision: "stronger" compares Evidence() first and sig second (the
-// reference compares sig only, and builds way-2 cubes only where no way-1 cube exists).
+// radius, mask_overlap 0; way 6 below: a cube's seen faces in place of its outline); decision:
+// "stronger" compares Evidence() first and sig second (the reference compares sig only, and builds
+// way-2 cubes only where no way-1 cube exists).
 //  3. Decision (beyond the reference): every flap is also a cuboid seen with two faces
 //     (kTwoFaces; its silhouette is the flap's outline), with sig = two_face_weight * sig(flap)
 //     -- below the cubes of ways 1 and 2 (which divide 3 flap sigs by 2 parallelity, a few
@@ -53,13 +54,16 @@
 //     third face. A box behind another shows two faces whole and the third cut off by the
 //     occluder's edge; the strip left is a rectangle Y that makes a flap {E, Y} with E along
 //     E's other edge at C (C, e = oE(C) within the merge tolerance of that flap's common edge),
-//     whose sides leave C and e along C -> x = oX(C) (within close_angle) and end short of x
-//     (CubeOptions::max_cut_fraction); X and Y make no flap (else way 1 holds). The cube is way
-//     2's, F23 = e + x - C, sig = 3 sig(F) / (2 parallelity); its parts are F and {E, Y}. Its
+//     whose sides leave C and e along C -> x = oX(C) (within close_angle) and both end short
+//     of x (CubeOptions::max_cut_fraction); X and Y make no flap (else way 1 holds), and both
+//     flaps bend and have folds that end (as way 2 asks). The cube is way 2's, F23 = e + x - C,
+//     sig = 3 sig(F) / (2 parallelity); its parts are F and {E, Y}. A corner that way 2 or 4
+//     closes first keeps their cube (its far corner or edges are seen: nothing hides it). The
 //     outline holds the hidden part of the third face, which lies behind the occluder, so
-//     masking measures its overlaps on the three rectangles seen (CubeStore::seen_faces), in
-//     both directions. Seen on playground-seq: the red box behind the gold one (frames
-//     118-147), whose two-face cubes the gold box's cubes masked (docs/RESULTS.md, "Cut faces").
+//     masking measures this cube's overlaps on the three faces seen (CubeStore::seen_faces),
+//     in both directions. Seen on playground-seq: the red box behind the gold one, found in
+//     frames 127-147, whose two-face cubes the gold box's cubes masked (docs/RESULTS.md, "Cut
+//     faces").
 #pragma once
 
 #include <array>

@@ -227,6 +227,13 @@ TEST(GestaltTree, ABoxBehindAnotherIsClosedByTheStripOfItsThirdFace) {
     t.tree.Run(Budget::Cycles(kManyCycles));
     EXPECT_EQ(MatchingCubes(t.tree, behind, /*need_three_faces=*/true), cut_faces ? 1 : 0)
         << "cut_faces " << cut_faces;
+    // The unmasked three-face cubes there are way 6's: they carry the faces they were seen with.
+    for (uint32_t i = 0; i < t.tree.cubes().Size(); ++i) {
+      const CubeId id(i);
+      if (t.tree.cubes().masked(id) || Evidence(t.tree.cubes().kind(id)) == 0) continue;
+      if (Distance(t.tree.cubes().geometry(id).v[0], behind.c) > kVertexTolerancePx) continue;
+      EXPECT_NE(t.tree.cubes().seen_faces(id), nullptr);
+    }
     ExpectColumnsInSync(t.tree.cubes());
   }
 }
@@ -637,8 +644,8 @@ TEST(GestaltTree, MaskingSparesABoxBesideAStrongerOne) {
 }
 
 // A cube with a cut face (way 6) is masked, and masks, by the faces it was seen with: the
-// stronger box in front, which holds its hidden part, does not mask it; a weaker two-face
-// copy of it does not stand.
+// stronger box in front, which holds its hidden part, does not mask it, and it masks weaker
+// copies of itself.
 TEST(GestaltTree, MaskingMeasuresACutFaceCubeOnItsSeenFaces) {
   const DrawnCube k = StandardCube({250, 230});
   CubeGeometry behind = Layout(k);
@@ -664,14 +671,28 @@ TEST(GestaltTree, MaskingMeasuresACutFaceCubeOnItsSeenFaces) {
         store.Append(CubeKind::kThreeFlaps, front, {0, 1, 2}, none, 0.1, 1.0, 3000.0, true);
     const CubeId cut = store.Append(CubeKind::kClosedFlap, behind, {3, 4, none}, none, 0.1, 1.0,
                                     900.0, true, -1, false, -1, with_faces ? &seen : nullptr);
-    EXPECT_EQ(store.masked(cut), !with_faces) << "with_faces " << with_faces;
-    EXPECT_FALSE(store.masked(strong));
+    EXPECT_EQ(store.masked_by(cut) == strong, !with_faces) << "with_faces " << with_faces;
     EXPECT_EQ(store.seen_faces(cut) != nullptr, with_faces);
-    const CubeId copy =
-        store.Append(CubeKind::kTwoFaces, behind, {5, none, none}, none, 0.0, 1.0, 300.0, true);
-    EXPECT_TRUE(store.masked(copy));
     ExpectColumnsInSync(store);
   }
+  // Without the box in front: the cut-face cube masks a weaker two-face copy of itself, which
+  // its seen faces cover by 0.75, and a weaker cut-face copy a pixel off, by their faces.
+  CubeStore store;
+  const CubeId cut = store.Append(CubeKind::kClosedFlap, behind, {3, 4, none}, none, 0.1, 1.0,
+                                  900.0, true, -1, false, -1, &seen);
+  const CubeId copy =
+      store.Append(CubeKind::kTwoFaces, behind, {5, none, none}, none, 0.0, 1.0, 300.0, true);
+  EXPECT_EQ(store.masked_by(copy), cut);
+  SeenFaces shifted = seen;
+  for (auto& quad : shifted) {
+    for (Vec2& p : quad) p = p + Vec2{1, 0};
+  }
+  CubeGeometry behind_shifted = behind;
+  for (Vec2& p : behind_shifted.v) p = p + Vec2{1, 0};
+  const CubeId cut_copy = store.Append(CubeKind::kClosedFlap, behind_shifted, {6, 7, none}, none,
+                                       0.1, 1.0, 800.0, true, -1, false, -1, &shifted);
+  EXPECT_EQ(store.masked_by(cut_copy), cut);
+  ExpectColumnsInSync(store);
 }
 
 // Across classes: a two-face cube where a cylinder stands is that cylinder (its body and cap
