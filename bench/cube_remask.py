@@ -9,7 +9,8 @@ rule: cube i is masked by a valid cube j that is stronger (more evidence by kind
   radius         whose outline centre lies within i's radius (the reference: the mean of the
                  6 outline vertices, and their largest distance from it);
   cover:F        whose outline (the hull of the 8 vertices) covers at least F of i's
-                 (`cubes.mask_overlap` F, the code's rule);
+                 (`cubes.mask_overlap` F, the code's rule -- except for the cubes of way 6,
+                 which the code measures on their three seen faces, not in the JSON);
   iou:F          whose outline's IoU with i's is at least F;
   radius+cover:F both of the first two;
   faces:F        as cover:F, but the share of a two-face or closed-flap cube is measured on
