@@ -178,11 +178,13 @@ struct CubeOptions {
   // playground and clutter, playground-seq's ellipses 121 / 8 -> 124 / 8; cubes unchanged.
   bool weak_cubes_claim = false;
   // Way 6 (header): a flap closed by the visible part of its third face, which an occluder
-  // cuts -- a box behind another shows two whole faces and a strip of the third. The strip
-  // reaches at most max_cut_fraction of the way along the edge it shares with a whole face
-  // (more is the whole face, way 1's). false: off.
+  // cuts -- a box behind another shows two whole faces and a strip of the third. The strip's
+  // sides reach at most max_cut_fraction of the way along the whole face's edge from the
+  // common corner: 1 - merge_fraction, since one that reaches further ends within
+  // merge_fraction of the edge's length from its far corner, about where way 1 merges corners
+  // into one vertex: it is the whole face. false: off.
   bool cut_faces = true;
-  double max_cut_fraction = 0.7;  // 1 - merge_fraction: a shorter strip is no whole face
+  double max_cut_fraction = 0.7;
   // Way 3: the fold between a cuboid's two faces ends at the outline's corners; a line of a
   // tiled or checkered floor runs on through them. A two-face cube whose common edge is
   // covered by edgels (min_edge_support, within 1 px) beyond both of its ends, from
