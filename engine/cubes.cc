@@ -11,7 +11,8 @@ namespace {
 // MaskNew clips one cube outline (at most 8 vertices) by another: 8 + 8.
 constexpr std::size_t kCubeClipVertices = 16;
 constexpr uint32_t kNone = 0xFFFFFFFFu;
-constexpr int kEllipseSamples = 32;      // way 5: points of an ellipse tested against a hexagon
+constexpr uint8_t kUnknown = 2;      // CubeFormer::flap_fold_runs_on_: a flap OnFlap has not seen
+constexpr int kEllipseSamples = 32;  // way 5: points of an ellipse tested against a hexagon
 constexpr double kEllipseSlackPx = 1.5;  // ... taken this far inside it
 
 double DirectedAngle(Vec2 a, Vec2 b) {
@@ -86,10 +87,9 @@ CubeId CubeStore::Append(CubeKind kind, const CubeGeometry& geo,
     seen_faces_.push_back(*seen_faces);
     double area = 0;
     for (const auto& face : *seen_faces) area += std::abs(PolygonArea(face));
-    seen_area_.push_back(static_cast<float>(area));
+    seen_faces_area_.push_back(static_cast<float>(area));
   } else {
     seen_index_.push_back(kNoSeenFaces);
-    seen_area_.push_back(hull_area_.back());
   }
   MaskNew(id.value);
   return id;
@@ -117,8 +117,8 @@ void CubeStore::Reserve(std::size_t n) {
   masked_by_.reserve(n);
   claimed_by_.reserve(n);
   seen_index_.reserve(n);
-  seen_area_.reserve(n);
   seen_faces_.reserve(n);
+  seen_faces_area_.reserve(n);
 }
 
 void CubeStore::Clear() {
@@ -142,8 +142,8 @@ void CubeStore::Clear() {
   masked_by_.clear();
   claimed_by_.clear();
   seen_index_.clear();
-  seen_area_.clear();
   seen_faces_.clear();
+  seen_faces_area_.clear();
 }
 
 void CubeStore::MaskNew(uint32_t k) {
@@ -199,7 +199,9 @@ double CubeStore::SeenIntersection(uint32_t a, uint32_t b) const {
 }
 
 double CubeStore::Covered(uint32_t i, double intersection) const {
-  return seen_area_[i] > 0 ? intersection / seen_area_[i] : 0;
+  const uint32_t k = seen_index_[i];
+  const double area = k == kNoSeenFaces ? hull_area_[i] : seen_faces_area_[k];
+  return area > 0 ? intersection / area : 0;
 }
 
 void ClaimByCylinders(CubeStore& cubes, CylinderStore& cylinders, std::span<const uint8_t> weak,
@@ -263,6 +265,7 @@ void CubeFormer::Prepare(const CubeOptions& options, const uint8_t* edges, int w
   store_.set_mask_overlap(options.mask_overlap);
   candidates_.clear();
   flap_of_pair_.Clear();
+  flap_fold_runs_on_.clear();
   seen_.Clear();
 }
 
@@ -274,6 +277,7 @@ void CubeFormer::Reserve(uint32_t cubes, uint32_t keys, uint32_t candidates, uin
   candidates_.reserve(candidates);
   flap_of_pair_.Reserve(flaps);  // at most one key per flap
   cut_pairs_.reserve(flaps);
+  flap_fold_runs_on_.reserve(flaps);
 }
 
 bool CubeFormer::Measure(const CubeOptions& o, CubeGeometry& geo, double& parallelity,
@@ -402,6 +406,8 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
   }
   const FlapGeometry& geo = flaps.geometry(f);
   const bool fold_runs_on = FoldRunsOn(rects, flaps, f);
+  if (flap_fold_runs_on_.size() <= f.value) flap_fold_runs_on_.resize(f.value + 1, kUnknown);
+  flap_fold_runs_on_[f.value] = fold_runs_on ? 1 : 0;
   if (options_.two_faces) {
     CubeGeometry two;
     const Vec2 mid = (geo.inner[0] + geo.inner[1]) * 0.5;
@@ -468,7 +474,9 @@ void CubeFormer::OnFlap(const LineGrouper& g, const RectangleStore& rects, const
   // and end at their corners, as way 2 asks of its flap.
   if (fold_runs_on || !flaps.bent(f)) return;
   for (const auto& [o, shared] : cut_pairs_) {
-    if (!flaps.bent(FlapId(o)) || FoldRunsOn(rects, flaps, FlapId(o))) continue;
+    if (!flaps.bent(FlapId(o))) continue;
+    const uint8_t known = flap_fold_runs_on_[o];  // o < f: sized above
+    if (known == kUnknown ? FoldRunsOn(rects, flaps, FlapId(o)) : known != 0) continue;
     if (!TryCutFace(rects, flaps, f, FlapId(o), RectangleId(shared), created)) {
       TryCutFace(rects, flaps, FlapId(o), f, RectangleId(shared), created);
     }
@@ -481,13 +489,8 @@ bool CubeFormer::TryCutFace(const RectangleStore& rects, const FlapStore& flaps,
   const FlapGeometry& h = flaps.geometry(cut);
   const int ge = flaps.rectangle(whole, 0) == shared ? 0 : 1;  // E's index in each flap
   const int he = flaps.rectangle(cut, 0) == shared ? 0 : 1;
-  const RectangleId x_rect = flaps.rectangle(whole, 1 - ge), y_rect = flaps.rectangle(cut, 1 - he);
-  double min_side = 1e300;
-  for (const RectangleId r : {shared, x_rect, y_rect}) {
-    const auto& q = rects.corners(r);
-    for (int k = 0; k < 4; ++k) min_side = std::min(min_side, Distance(q[k], q[(k + 1) % 4]));
-  }
-  const double tol = std::max(options_.merge_min_px, options_.merge_fraction * min_side);
+  const double tol =
+      MergeTolerance(rects, {shared, flaps.rectangle(whole, 1 - ge), flaps.rectangle(cut, 1 - he)});
   for (int k = 0; k < 2; ++k) {
     // C: the corner of E where both flaps' common edges end; e: E's other corner on the cut
     // flap's common edge; x: X's corner next to C, the far end of the edge X and the third
@@ -735,6 +738,16 @@ double CubeFormer::EdgeSupport(Vec2 a, Vec2 b) const {
   return total > 0 ? static_cast<double>(covered) / total : 0;
 }
 
+double CubeFormer::MergeTolerance(const RectangleStore& rects,
+                                  const std::array<RectangleId, 3>& r) const {
+  double min_side = 1e300;
+  for (const RectangleId x : r) {
+    const auto& q = rects.corners(x);
+    for (int k = 0; k < 4; ++k) min_side = std::min(min_side, Distance(q[k], q[(k + 1) % 4]));
+  }
+  return std::max(options_.merge_min_px, options_.merge_fraction * min_side);
+}
+
 bool CubeFormer::Duplicate(const CubeGeometry& geo, CubeKind kind) const {
   Vec2 c{0, 0};
   for (int k = 1; k <= 6; ++k) c = c + geo.v[k] * (1.0 / 6);
@@ -765,12 +778,7 @@ void CubeFormer::FromThreeRectangles(const RectangleStore& rects, const FlapStor
                      (static_cast<uint64_t>(key[1]) * 0xBF58476D1CE4E5B9ull) ^
                      (static_cast<uint64_t>(key[2]) * 0x94D049BB133111EBull);
   if (!seen_.Insert(h)) return;
-  double min_side = 1e300;
-  for (const RectangleId x : r) {
-    const auto& q = rects.corners(x);
-    for (int k = 0; k < 4; ++k) min_side = std::min(min_side, Distance(q[k], q[(k + 1) % 4]));
-  }
-  const double tol = std::max(options_.merge_min_px, options_.merge_fraction * min_side);
+  const double tol = MergeTolerance(rects, r);
   struct Cluster {
     Vec2 sum;
     int n;

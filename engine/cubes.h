@@ -286,8 +286,7 @@ class CubeStore {
             parallelity_.size(),   ratio_.size(),     sig_.size(),          edge_step_.size(),
             front_shading_.size(), valid_.size(),     fold_runs_on_.size(), centre_.size(),
             radius_.size(),        hull_.size(),      hull_size_.size(),    hull_area_.size(),
-            hull_radius_.size(),   masked_by_.size(), claimed_by_.size(),   seen_index_.size(),
-            seen_area_.size()};
+            hull_radius_.size(),   masked_by_.size(), claimed_by_.size(),   seen_index_.size()};
   }
 
  private:
@@ -313,11 +312,11 @@ class CubeStore {
   std::vector<float> hull_area_, hull_radius_;
   std::vector<uint32_t> masked_by_;
   std::vector<uint32_t> claimed_by_;
-  // Per cube: an index into seen_faces_ (kNoSeenFaces: none), and the area masking measures
-  // its share on (the outline's, or the seen faces' sum).
+  // Per cube: an index into seen_faces_ and seen_faces_area_ (their summed areas, on which
+  // masking measures such a cube's share), kNoSeenFaces for none.
   std::vector<uint32_t> seen_index_;
-  std::vector<float> seen_area_;
   std::vector<SeenFaces> seen_faces_;
+  std::vector<float> seen_faces_area_;
 };
 
 // Across classes, redone from scratch: every unmasked cube of evidence 0 whose bounding box
@@ -379,6 +378,9 @@ class CubeFormer {
   void FromThreeRectangles(const RectangleStore& rects, const FlapStore& flaps,
                            const std::array<uint32_t, 3>& flap_ids,
                            const std::array<RectangleId, 3>& r, std::vector<CubeId>& created);
+  // Corners of these rectangles this close are one vertex (CubeOptions::merge_fraction,
+  // merge_min_px, of the shortest side).
+  double MergeTolerance(const RectangleStore& rects, const std::array<RectangleId, 3>& r) const;
   // Is there an earlier cube with at least this kind's evidence at the same vertices?
   bool Duplicate(const CubeGeometry& geo, CubeKind kind) const;
   double EdgeSupport(Vec2 a, Vec2 b) const;
@@ -406,6 +408,8 @@ class CubeFormer {
   // OnFlap's scratch: earlier flaps sharing a rectangle (the second entry) with the new one
   // and no third flap between their other rectangles, for way 6.
   std::vector<std::pair<uint32_t, uint32_t>> cut_pairs_;
+  // Per flap id, FoldRunsOn as OnFlap found it (way 6 reads the earlier flaps'); 2: not seen.
+  std::vector<uint8_t> flap_fold_runs_on_;
   FlatHashMap64 flap_of_pair_;  // sorted rectangle ids (min << 32 | max) -> the first flap
   FlatHashMap64 seen_;
 };
