@@ -14,7 +14,9 @@ rule: cube i is masked by a valid cube j that is stronger (more evidence by kind
   iou:F          whose outline's IoU with i's is at least F;
   radius+cover:F both of the first two;
   faces:F        as cover:F, but the share of a two-face or closed-flap cube is measured on
-                 its flap's two faces, not on its outline.
+                 its flap's two faces, not on its outline;
+  greedy:F       as cover:F, but in order of strength, and only by cubes not masked
+                 themselves (masked cubes mask nobody).
 The unmasked valid cubes that no cylinder claims (as the run says) are then scored as
 shared/eval/evaluate.py does (greedy by strength, IoU >= 0.5 with a not yet matched cuboid;
 matches of cuboids under --min-visible are ignored). Prints cube TP / FP per rule. A cube
@@ -44,7 +46,7 @@ def intersection(a, b):
 
 def masked_flags(cubes, rule):
     kind, _, value = rule.partition(':')
-    if kind not in ('radius', 'cover', 'iou', 'radius+cover', 'faces'):
+    if kind not in ('radius', 'cover', 'iou', 'radius+cover', 'faces', 'greedy'):
         raise ValueError(f'unknown rule {rule!r}')
     bound = float(value) if value else 0.0
     outline = [ev.convex_hull([tuple(map(float, p)) for p in c['vertices'] + [c['hidden_vertex']]])
@@ -80,6 +82,13 @@ def masked_flags(cubes, rule):
 
     valid = [k for k, c in enumerate(cubes) if c['valid']]
     flags = [True] * len(cubes)
+    if kind == 'greedy':  # strongest first; a cube is masked only by cubes kept before it
+        kept = []
+        for i in sorted(valid, key=lambda k: strength[k], reverse=True):
+            flags[i] = any(masks(j, i) for j in kept)
+            if not flags[i]:
+                kept.append(i)
+        return flags, outline, strength
     for i in valid:
         flags[i] = any(strength[j] > strength[i] and masks(j, i) for j in valid if j != i)
     return flags, outline, strength
