@@ -24,6 +24,9 @@ constexpr int kCoverageBins = 128;
 constexpr int kSamplesPerArc = 5;
 // Below this gap (px) the chord between two arcs' ends is too short to have a direction.
 constexpr float kMinDirectedGapPx = 2.0f;
+// EllipseOptions::stroke_centres: edges of opposite polarity nearer than this are not the two
+// edges of a stroke (the 5 x 5 gradient's two lobes of one thin line are 2 px apart).
+constexpr double kStrokeMinWidthPx = 2.0;
 
 // An ellipse prepared for point tests.
 struct EllipseFrame {
@@ -86,6 +89,91 @@ struct Coverage {
 double WrapPositive(double a) {
   a = std::fmod(a, kTwoPi);
   return a < 0 ? a + kTwoPi : a;
+}
+
+// EllipseOptions::stroke_centres. The perimeter of `e` is sampled about every pixel; at each
+// sample an edge pixel within the support tolerance whose gradient is normal to the ellipse
+// is one edge of the curve, and an edge pixel of the opposite polarity 2 to `width` px from it
+// along the normal, on either side, is the stroke's other edge. When both are found along
+// stroke_min_share of the samples, `out` is the ellipse fitted to the midpoints between them.
+bool StrokeCentre(const Ellipse& e, const EdgeMapView& edges, const MomentFrame& frame,
+                  const EllipseOptions& options, double cos2_max, Ellipse& out) {
+  const double width =
+      std::min<double>(options.stroke_max_width_px, options.stroke_max_width_fraction * e.b);
+  if (width < kStrokeMinWidthPx) return false;
+  const EllipseFrame f(e);
+  // The edge pixel at (x, y), if any, whose gradient is within the support angle of the
+  // normal: +1 when the gradient points along n, -1 against it, 0 for none.
+  const auto polarity = [&](double x, double y, double nx, double ny) {
+    const long px = std::lround(x), py = std::lround(y);
+    if (px < 0 || py < 0 || px >= edges.width || py >= edges.height) return 0;
+    const std::size_t p = static_cast<std::size_t>(py) * static_cast<std::size_t>(edges.width) +
+                          static_cast<std::size_t>(px);
+    if (edges.state[p] != kEdgePixelState) return 0;
+    const double gx = edges.edge_gx[p], gy = edges.edge_gy[p];
+    const double dot = gx * nx + gy * ny;
+    if (dot * dot < cos2_max * (gx * gx + gy * gy)) return 0;
+    return dot > 0 ? 1 : -1;
+  };
+  ConicMoments moments;
+  int samples = 0, strokes = 0;
+  for (double t = 0; t < kTwoPi;) {
+    const double ct = std::cos(t), st = std::sin(t);
+    const double x = e.cx + e.a * ct * f.c - e.b * st * f.s;
+    const double y = e.cy + e.a * ct * f.s + e.b * st * f.c;
+    const double lx = ct / e.a, ly = st / e.b;
+    double nx = lx * f.c - ly * f.s, ny = lx * f.s + ly * f.c;
+    const double norm = Hypot(nx, ny);
+    nx /= norm;
+    ny /= norm;
+    t += 1.0 / Hypot(e.a * st, e.b * ct);
+    ++samples;
+    // This curve's edge: the nearest of the offsets 0, +1, -1 (x the support tolerance).
+    int sign = 0;
+    double r0 = 0;
+    for (const double o : {0.0, 1.0, -1.0}) {
+      const double r = o * options.support_tolerance_px;
+      sign = polarity(x + r * nx, y + r * ny, nx, ny);
+      if (sign != 0) {
+        r0 = r;
+        break;
+      }
+    }
+    if (sign == 0) continue;
+    // The other edge: the nearest of opposite polarity, whole pixels out on both sides.
+    for (double d = kStrokeMinWidthPx; d <= width; d += 1.0) {
+      double r1 = 0;
+      bool found = false;
+      for (const double side : {1.0, -1.0}) {
+        if (polarity(x + (r0 + side * d) * nx, y + (r0 + side * d) * ny, nx, ny) == -sign) {
+          r1 = r0 + side * d;
+          found = true;
+          break;
+        }
+      }
+      if (!found) continue;
+      const double m = 0.5 * (r0 + r1);
+      moments.Add(frame, x + m * nx, y + m * ny);
+      ++strokes;
+      break;
+    }
+  }
+  if (samples == 0 ||
+      static_cast<double>(strokes) < options.stroke_min_share * static_cast<double>(samples)) {
+    return false;
+  }
+  Ellipse centre;
+  if (!FitEllipseMoments(moments, frame, centre)) return false;
+  // The centre line lies within half a stroke of the edge it was found from along the normal;
+  // where a flat ellipse curves most the offset runs along the axis, and an axis moves by up
+  // to the whole stroke (a 2-px ring at 1 : 5: its edges' a differ by 5.5 px).
+  const double reach = width + options.support_tolerance_px;
+  if (Hypot(centre.cx - e.cx, centre.cy - e.cy) > reach || std::abs(centre.a - e.a) > reach ||
+      std::abs(centre.b - e.b) > reach) {
+    return false;
+  }
+  out = centre;
+  return true;
 }
 
 }  // namespace
@@ -604,6 +692,7 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
       if (!validate(current, group_, v)) continue;
       fallback = true;
     }
+    if (options.stroke_centres) StrokeCentre(current, edges, frame, options, cos2_max, current);
     const bool cap_only = fallback || (!v.whole && !v.partial);
     const float score = static_cast<float>(v.supported) * v.support;
     candidates_.push_back({current, v.support, v.covered, score, v.rms,

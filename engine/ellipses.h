@@ -134,6 +134,19 @@ struct EllipseOptions {
   // by at most this fraction of the semi-minor axis of the smaller one: fits of one rim from
   // different groups differ by a pixel or so, the two edges of a rim or a ring by more.
   float duplicate_fraction = 0.15f;
+  // Thin strokes: a ring drawn with a line (a glyph's loop, a painted circle) has two edges of
+  // opposite polarity, and its arcs may come from either, so the group's fit mixes the two
+  // (a from the outer edge, b from the inner one). When an opposite-polarity edge runs
+  // beside the ellipse's own, 2 px to stroke_max_width_px (and at most
+  // stroke_max_width_fraction of b) away, along stroke_min_share of its perimeter, the
+  // ellipse becomes the one fitted to the midpoints: the stroke's centre line, which is where
+  // the ring is (the Prasad labels put thin rings there too). Support and rank stay the edge's.
+  bool stroke_centres = true;
+  float stroke_max_width_px = 4.0f;
+  // A flat cap's two rims are 2b apart across its middle: under 0.75 b they are no stroke. At
+  // 0.5, a 3-px glyph loop of b = 5.9 px on Prasad's 027_0003 stayed a mixed fit.
+  float stroke_max_width_fraction = 0.75f;
+  float stroke_min_share = 0.5f;
 };
 
 // Read access to the frame's edge map: edge pixels, their gradient, and the grey image they

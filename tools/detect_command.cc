@@ -204,10 +204,21 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.strip_max_width_px = static_cast<float>(v);
      }},
-    {"ellipses.support_max_angle",
+    {"ellipses.stroke_centres",
+     [](StreamOptions& o, double v) { o.low_level.ellipses.stroke_centres = v != 0; }},
+    {"ellipses.stroke_max_width_px",
      [](StreamOptions& o, double v) {
-       o.low_level.ellipses.support_max_angle = static_cast<float>(v);
+       o.low_level.ellipses.stroke_max_width_px = static_cast<float>(v);
      }},
+    {"ellipses.stroke_max_width_fraction",
+     [](StreamOptions& o,
+        double v) { o.low_level.ellipses.stroke_max_width_fraction = static_cast<float>(v); }},
+    {"ellipses.stroke_min_share",
+     [](StreamOptions& o,
+        double v) { o.low_level.ellipses.stroke_min_share = static_cast<float>(v); }},
+    {"ellipses.support_max_angle",
+     [](StreamOptions& o,
+        double v) { o.low_level.ellipses.support_max_angle = static_cast<float>(v); }},
     {"curves", [](StreamOptions& o, double v) { o.low_level.curves = v != 0; }},
     {"ejunctions.min_angle",
      [](StreamOptions& o, double v) { o.gestalts.lines.min_ejunction_angle = v; }},

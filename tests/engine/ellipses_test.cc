@@ -265,7 +265,7 @@ TEST_P(FilledEllipseTest, FoundOnceAtTheDrawnBoundary) {
 INSTANTIATE_TEST_SUITE_P(RunLowLevelSerial, FilledEllipseTest, ::testing::ValuesIn(DrawnCases()),
                          CaseName);
 
-// --- Outlines: two edges each ---
+// --- Outlines: a stroke with two edges ---
 
 // An outline of thickness 2 is a bar with two edges 2 px + the antialiasing apart: the inner
 // and the outer boundary are both ellipses. Near each other, the gradient operator (and the
@@ -273,18 +273,58 @@ INSTANTIATE_TEST_SUITE_P(RunLowLevelSerial, FilledEllipseTest, ::testing::Values
 // flat ellipse curves most; the tolerance on the axes is wider than for a single edge.
 constexpr int kOutlineThickness = 2;
 constexpr Tolerance kOutlineTolerance{0.5, 1.25, 1.0 * kDegree};
+// The stroke's centre line (EllipseOptions::stroke_centres) is fitted to midpoints between
+// the two edges, which the smoothing pushes apart symmetrically: it comes out as close to the
+// middle of the drawn boundaries as a single edge does to its boundary.
+constexpr Tolerance kCentreLineTolerance{0.5, 0.5, 1.0 * kDegree};
+
+// The middle of the inner and the outer boundary: where the drawn ring is.
+Ellipse CentreLine(const Ellipse& inner, const Ellipse& outer) {
+  return {0.5 * (inner.cx + outer.cx), 0.5 * (inner.cy + outer.cy), 0.5 * (inner.a + outer.a),
+          0.5 * (inner.b + outer.b), outer.angle};
+}
+
+LowLevelFrame DetectWithStrokeCentres(const cv::Mat& gray, bool stroke_centres) {
+  LowLevelOptions options;
+  options.ellipses.stroke_centres = stroke_centres;
+  LowLevelFrame frame;
+  RunLowLevelSerial(ViewOfMat(gray), options, frame);
+  return frame;
+}
 
 class OutlineEllipseTest : public ::testing::TestWithParam<DrawnCase> {};
 
-TEST_P(OutlineEllipseTest, FoundAtItsEdgesAndNowhereElse) {
+// The default: a drawn ring is one ellipse, at the middle of its stroke. A flat ring's edge
+// that the stroke test does not reach along enough of its perimeter (the inner edge of a
+// 1 : 5 ring, whose vertices curve inside the stroke width) may stay beside it, as an edge.
+TEST_P(OutlineEllipseTest, FoundOnceAtItsCentreLine) {
+  const DrawnCase& c = GetParam();
+  const Ellipse nominal{kCx, kCy, kSemiMajorPx, kSemiMajorPx * c.ratio, c.angle_degree * kDegree};
+  const std::vector<Ellipse> drawn = DrawnBoundaries(nominal, kOutlineThickness);
+  ASSERT_EQ(drawn.size(), 2u);
+  const Ellipse centre = CentreLine(drawn[0], drawn[1]);
+  const std::vector<Ellipse> found = Unmasked(
+      DetectWithStrokeCentres(EllipseImage(nominal, kOutlineThickness, c.blur_sigma), true));
+  SCOPED_TRACE("centre line " + Str(centre) + "; " + Describe(found));
+  EXPECT_EQ(CountMatches(found, centre, kCentreLineTolerance), 1);
+  EXPECT_LE(found.size(), 2u);
+  for (const Ellipse& e : found) {
+    EXPECT_TRUE(Matches(e, centre, kCentreLineTolerance) ||
+                Matches(e, drawn[0], kOutlineTolerance) || Matches(e, drawn[1], kOutlineTolerance))
+        << "neither the centre line nor an edge of the outline: " << Str(e);
+  }
+}
+
+// With stroke_centres off, the stage reports edges: the inner one, the outer one or both.
+TEST_P(OutlineEllipseTest, FoundAtItsEdgesWithoutStrokeCentres) {
   const DrawnCase& c = GetParam();
   const Ellipse nominal{kCx, kCy, kSemiMajorPx, kSemiMajorPx * c.ratio, c.angle_degree * kDegree};
   const std::vector<Ellipse> drawn = DrawnBoundaries(nominal, kOutlineThickness);
   ASSERT_EQ(drawn.size(), 2u);
   const Ellipse& inner = drawn[0];
   const Ellipse& outer = drawn[1];
-  const std::vector<Ellipse> found =
-      Unmasked(Detect(EllipseImage(nominal, kOutlineThickness, c.blur_sigma)));
+  const std::vector<Ellipse> found = Unmasked(
+      DetectWithStrokeCentres(EllipseImage(nominal, kOutlineThickness, c.blur_sigma), false));
   SCOPED_TRACE("inner " + Str(inner) + ", outer " + Str(outer) + "; " + Describe(found));
   // One edge may mask the other as a near-duplicate (engine/ellipses.h, duplicate_fraction;
   // which one depends on the ranking), but at least one is found and neither twice.
