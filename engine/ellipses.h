@@ -15,6 +15,7 @@
 //   perimeter, sampled every pixel, with an edge pixel within support_tolerance_px whose
 //   gradient is normal to the ellipse;
 // - an ellipse is masked by a better one that shares an arc or that is nearly the same ellipse;
+// - a ring drawn with a thin line is refitted to the middle of its two edges (stroke_centres);
 // - beside the reported ellipses, laxer cap candidates for the cylinder formers alone (see
 //   EllipseOptions::cap_partial).
 #pragma once

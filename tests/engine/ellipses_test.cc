@@ -1,7 +1,8 @@
 // Tests of the ellipse stage (engine/ellipses.h) through the whole low-level stage
 // (RunLowLevelSerial) on images drawn here with cv::ellipse, antialiased, on a uniform
 // background: filled ellipses over axis ratios and orientations, with and without a mild blur,
-// found once and to a fraction of a pixel; outlines (two edges each); a half-hidden ellipse; a
+// found once and to a fraction of a pixel; outlines (one ellipse at the stroke's centre line, or
+// its edges with EllipseOptions::stroke_centres off); a half-hidden ellipse; a
 // circle; two concentric ellipses; and nothing on flat and noise images.
 //
 // The reference for every accuracy check is the boundary as drawn, measured on the image
@@ -294,9 +295,8 @@ LowLevelFrame DetectWithStrokeCentres(const cv::Mat& gray, bool stroke_centres) 
 
 class OutlineEllipseTest : public ::testing::TestWithParam<DrawnCase> {};
 
-// The default: a drawn ring is one ellipse, at the middle of its stroke. A flat ring's edge
-// that the stroke test does not reach along enough of its perimeter (the inner edge of a
-// 1 : 5 ring, whose vertices curve inside the stroke width) may stay beside it, as an edge.
+// The default: a drawn ring is one ellipse, at the middle of its stroke (the other edge's
+// ellipse, refitted the same way, is masked as its duplicate).
 TEST_P(OutlineEllipseTest, FoundOnceAtItsCentreLine) {
   const DrawnCase& c = GetParam();
   const Ellipse nominal{kCx, kCy, kSemiMajorPx, kSemiMajorPx * c.ratio, c.angle_degree * kDegree};
@@ -306,13 +306,8 @@ TEST_P(OutlineEllipseTest, FoundOnceAtItsCentreLine) {
   const std::vector<Ellipse> found = Unmasked(
       DetectWithStrokeCentres(EllipseImage(nominal, kOutlineThickness, c.blur_sigma), true));
   SCOPED_TRACE("centre line " + Str(centre) + "; " + Describe(found));
-  EXPECT_EQ(CountMatches(found, centre, kCentreLineTolerance), 1);
-  EXPECT_LE(found.size(), 2u);
-  for (const Ellipse& e : found) {
-    EXPECT_TRUE(Matches(e, centre, kCentreLineTolerance) ||
-                Matches(e, drawn[0], kOutlineTolerance) || Matches(e, drawn[1], kOutlineTolerance))
-        << "neither the centre line nor an edge of the outline: " << Str(e);
-  }
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_TRUE(Matches(found[0], centre, kCentreLineTolerance));
 }
 
 // With stroke_centres off, the stage reports edges: the inner one, the outer one or both.
