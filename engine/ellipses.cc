@@ -24,8 +24,9 @@ constexpr int kCoverageBins = 128;
 constexpr int kSamplesPerArc = 5;
 // Below this gap (px) the chord between two arcs' ends is too short to have a direction.
 constexpr float kMinDirectedGapPx = 2.0f;
-// EllipseOptions::stroke_centres: edges of opposite polarity nearer than this are not the two
-// edges of a stroke (the 5 x 5 gradient's two lobes of one thin line are 2 px apart).
+// EllipseOptions::stroke_centres: the nearest a stroke's other edge can be (px). Non-maximum
+// suppression keeps no two edge pixels next to each other across an edge, so two edges of a
+// line, even one pixel wide, are at least 2 px apart.
 constexpr double kStrokeMinWidthPx = 2.0;
 
 // An ellipse prepared for point tests.
