@@ -58,6 +58,8 @@ Status LineGroupingOptions::Validate() const {
   if (!(max_behind_px >= 0)) return InvalidArgument("max_behind_px must be >= 0");
   if (!(normal_length_factor > 0)) return InvalidArgument("normal_length_factor must be > 0");
   if (max_hops < 0) return InvalidArgument("max_hops must be >= 0");
+  if (tangent_odds < 0 || tangent_odds > 1000)
+    return InvalidArgument("tangent_odds must be in [0, 1000]");
   if (!(ellipse_line_factor > 0)) return InvalidArgument("ellipse_line_factor must be > 0");
   if (!(min_ejunction_angle >= 0 && min_ejunction_angle < kPi / 2))
     return InvalidArgument("min_ejunction_angle must be in [0, pi/2)");
@@ -411,9 +413,10 @@ void LineGrouper::Cycle() {
   uint32_t original = rank_[ExpSelect(active_ - 1)];
   int end = ChooseEnd(original);
   FollowEnd(original, end);
-  // ExtendEnd: the tangent with odds t : 1 against the two normals together, t = 1 + [T here].
+  // ExtendEnd: the tangent with odds t : 1 against the two normals together, t = tangent_odds
+  // (reference: 1) + [T here].
   const uint32_t piece = PieceAt(original, end);
-  const int t = 1 + (links_.has_t(piece, end) ? 1 : 0);
+  const int t = options_.tangent_odds + (links_.has_t(piece, end) ? 1 : 0);
   SearchKind order[3];
   if (static_cast<int>(UniformInt(static_cast<uint32_t>(t + 1))) < t) {
     order[0] = TangentKind(end);

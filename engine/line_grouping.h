@@ -59,6 +59,12 @@ struct LineGroupingOptions {
   // Hops along connected junctions per cycle at most (reference 3.4 step 4 has no bound; the
   // bound only guards against cycling forever on a closed chain).
   int max_hops = 32;
+  // ExtendEnd (reference 3.4 step 5): an end grows its tangent with odds t : 1 against its two
+  // normals together, t = tangent_odds + [a T-junction at the end]; the reference's is 1.
+  // At 2 cubes come sooner in cycles (playground-seq 241 -> 280 true cubes at 4000 cycles),
+  // but tangents find more junctions per cycle, which the tree pays for, so in milliseconds
+  // little is left and false cubes rise (docs/RESULTS.md, "Tangent odds").
+  int tangent_odds = 1;
   // Ellipse search lines are this multiple of the semi-major axis long (reference 3.3: a/2).
   double ellipse_line_factor = 0.5;
   // E-junctions: the line meets the major axis at this angle (rad) or more -- the cone's
