@@ -179,6 +179,19 @@ bool StrokeCentre(const Ellipse& e, const EdgeMapView& edges, const MomentFrame&
 
 }  // namespace
 
+EllipseAcceptance AcceptEllipse(float support, float coverage, int supported_px, bool strip,
+                                const EllipseOptions& o) {
+  const double px = static_cast<double>(supported_px);
+  EllipseAcceptance a;
+  a.whole = (support >= o.min_support && coverage >= o.min_coverage) ||
+            (support >= o.edge_confirmed_support && coverage >= o.edge_confirmed_coverage);
+  a.partial =
+      support >= o.min_partial && coverage >= o.min_partial && px >= o.min_partial_supported_px;
+  a.cap = o.cap_partial > 0 && support >= o.cap_partial && coverage >= o.cap_partial &&
+          px >= (strip ? o.strip_cap_supported_px : o.cap_partial_supported_px);
+  return a;
+}
+
 // ---------------------------------------------------------------------------------------------
 // EllipseStore
 
@@ -509,8 +522,9 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
   };
   const bool caps = options.cap_partial > 0;
   const float least_coverage =
-      caps ? std::min({options.min_coverage, options.min_partial, options.cap_partial})
-           : std::min(options.min_coverage, options.min_partial);
+      caps ? std::min({options.min_coverage, options.min_partial, options.cap_partial,
+                       options.edge_confirmed_coverage})
+           : std::min({options.min_coverage, options.min_partial, options.edge_confirmed_coverage});
   // The axis test, first in both validations below (before their coverage and RMS work).
   const auto axes_ok = [&](const Ellipse& e) {
     return e.b >= options.min_semi_minor_px && e.b >= options.min_axis_ratio * e.a;
@@ -554,14 +568,9 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     }
     const float support =
         samples > 0 ? static_cast<float>(supported) / static_cast<float>(samples) : 0.0f;
-    const bool whole = support >= options.min_support && tested >= options.min_coverage;
-    const bool partial = support >= options.min_partial && tested >= options.min_partial &&
-                         static_cast<double>(supported) >= options.min_partial_supported_px;
-    const bool cap = caps && support >= options.cap_partial && tested >= options.cap_partial &&
-                     static_cast<double>(supported) >= (strip ? options.strip_cap_supported_px
-                                                              : options.cap_partial_supported_px);
-    if (!whole && !partial && !cap) return false;
-    v = {covered, rms, support, supported, whole, partial};
+    const EllipseAcceptance accepted = AcceptEllipse(support, tested, supported, strip, options);
+    if (!accepted.whole && !accepted.partial && !accepted.cap) return false;
+    v = {covered, rms, support, supported, accepted.whole, accepted.partial};
     return true;
   };
   // Validation of group `group` with ellipse e (reference 2.6 and the tests above).

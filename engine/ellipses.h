@@ -74,6 +74,16 @@ struct EllipseOptions {
   float min_support = 0.75f;
   float min_partial = 0.45f;
   float min_partial_supported_px = 100.0f;
+  // An ellipse supported on the edge map along edge_confirmed_support of its perimeter is
+  // whole when its arcs cover edge_confirmed_coverage of it (min_coverage's job, that the fit
+  // is not extrapolated from a short curve, is done by the edges). A rim's edge that is cut
+  // into pieces, by a pole in front of a round sign or by texture across a cap, gives arcs
+  // on only part of it. 0.85 is the least value that changed no set but clutter (+2 true, +1
+  // false ellipses; 0.75 and 0.8 added 9 and 1 false ones on playground-seq, and 0.75 found
+  // the smartphone set's third sign, supported along 0.77); 0.35 is cap_partial's coverage
+  // (docs/RESULTS.md, "Rims on the edge map"). Above 1: off.
+  float edge_confirmed_support = 0.85f;
+  float edge_confirmed_coverage = 0.35f;
   // Cap candidates: an ellipse that fails the tests above but passes the partial test with
   // these laxer bounds is kept for the cylinder formers alone -- not reported, not used by the
   // cones or the cubes -- and masked after every reported one (so the reported ellipses are
@@ -149,6 +159,15 @@ struct EllipseOptions {
   float stroke_max_width_fraction = 0.75f;
   float stroke_min_share = 0.5f;
 };
+
+// What the acceptance tests of EllipseOptions say of a fitted ellipse with this support, arc
+// coverage and supported perimeter (px): a whole ellipse, a half-hidden one (partial), or a
+// cap candidate (cap, for the cylinders alone; a strip needs strip_cap_supported_px).
+struct EllipseAcceptance {
+  bool whole = false, partial = false, cap = false;
+};
+EllipseAcceptance AcceptEllipse(float support, float coverage, int supported_px, bool strip,
+                                const EllipseOptions& options);
 
 // Read access to the frame's edge map: edge pixels, their gradient, and the grey image they
 // came from (null where a caller has none: what reads it then does without).

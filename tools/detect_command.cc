@@ -204,12 +204,19 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.strip_max_width_px = static_cast<float>(v);
      }},
+    {"ellipses.edge_confirmed_support",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.edge_confirmed_support = static_cast<float>(v);
+     }},
+    {"ellipses.edge_confirmed_coverage",
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.edge_confirmed_coverage = static_cast<float>(v);
+     }},
     {"ellipses.stroke_centres",
      [](StreamOptions& o, double v) { o.low_level.ellipses.stroke_centres = v != 0; }},
     {"ellipses.stroke_max_width_px",
-     [](StreamOptions& o, double v) {
-       o.low_level.ellipses.stroke_max_width_px = static_cast<float>(v);
-     }},
+     [](StreamOptions& o,
+        double v) { o.low_level.ellipses.stroke_max_width_px = static_cast<float>(v); }},
     {"ellipses.stroke_max_width_fraction",
      [](StreamOptions& o,
         double v) { o.low_level.ellipses.stroke_max_width_fraction = static_cast<float>(v); }},

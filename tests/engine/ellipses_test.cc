@@ -336,6 +336,35 @@ TEST_P(OutlineEllipseTest, FoundAtItsEdgesWithoutStrokeCentres) {
 INSTANTIATE_TEST_SUITE_P(RunLowLevelSerial, OutlineEllipseTest, ::testing::ValuesIn(DrawnCases()),
                          CaseName);
 
+// --- Acceptance: edge support standing in for the arcs' coverage ---
+
+// A rim cut into pieces (a pole in front of a round sign) gives arcs on part of it, while its
+// edge pixels still follow the whole ellipse: with edge support of 0.85 or more, 35 % of arc
+// coverage makes a whole ellipse (EllipseOptions::edge_confirmed_support).
+TEST(AcceptEllipse, EdgeSupportStandsInForArcCoverage) {
+  const EllipseOptions o;
+  // Whole by the arcs' coverage, as the reference asks (2.6).
+  EXPECT_TRUE(AcceptEllipse(0.8f, 0.7f, 300, false, o).whole);
+  // 40 % of arcs, under the partial test's 45 %: whole only through the edge map.
+  const EllipseAcceptance cut = AcceptEllipse(0.9f, 0.4f, 300, false, o);
+  EXPECT_TRUE(cut.whole);
+  EXPECT_FALSE(cut.partial);
+  EXPECT_FALSE(AcceptEllipse(0.84f, 0.4f, 300, false, o).whole);  // support short of 0.85
+  EXPECT_FALSE(AcceptEllipse(0.9f, 0.3f, 300, false, o).whole);   // too little arc to fit
+  EllipseOptions off = o;
+  off.edge_confirmed_support = 2;
+  const EllipseAcceptance without = AcceptEllipse(0.9f, 0.4f, 300, false, off);
+  EXPECT_FALSE(without.whole);
+  EXPECT_FALSE(without.partial);
+  EXPECT_TRUE(without.cap);  // what it was before: a cap candidate
+  // The partial and cap tests are unchanged.
+  EXPECT_TRUE(AcceptEllipse(0.5f, 0.5f, 120, false, o).partial);
+  EXPECT_FALSE(AcceptEllipse(0.5f, 0.5f, 90, false, o).partial);
+  EXPECT_TRUE(AcceptEllipse(0.4f, 0.4f, 45, false, o).cap);
+  EXPECT_FALSE(AcceptEllipse(0.4f, 0.4f, 35, false, o).cap);
+  EXPECT_TRUE(AcceptEllipse(0.4f, 0.4f, 35, true, o).cap);  // a strip needs 30 px
+}
+
 // --- Partly hidden, circles, nested ---
 
 // A hidden part costs accuracy: the fit sees only the visible arcs.
