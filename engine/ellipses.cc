@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "kernels/check.h"
 #include "kernels/edges.h"
@@ -28,6 +29,14 @@ constexpr float kMinDirectedGapPx = 2.0f;
 // suppression keeps no two edge pixels next to each other across an edge, so two edges of a
 // line, even one pixel wide, are at least 2 px apart.
 constexpr double kStrokeMinWidthPx = 2.0;
+// ... the other edge is looked for in steps of this (px) along the normal: whole pixels would
+// skip a pixel along a diagonal normal.
+constexpr double kStrokeProbeStepPx = 0.5;
+// ... and its step (the gradient along the normal) must be within a factor 2 of this edge's. A
+// line on a surface has the same grey on both sides, so its two edges step alike; a dark disc
+// with a light halo on a mid-grey ground steps much more at its rim than at the halo's outer
+// edge, and its rim is the disc's (tests/engine/ellipses_test.cc, HaloedDiscKeepsItsRim).
+constexpr double kStrokeMinStepRatio = 0.5;
 
 // An ellipse prepared for point tests.
 struct EllipseFrame {
@@ -94,27 +103,39 @@ double WrapPositive(double a) {
 
 // EllipseOptions::stroke_centres. The perimeter of `e` is sampled about every pixel; at each
 // sample an edge pixel within the support tolerance whose gradient is normal to the ellipse
-// is one edge of the curve, and an edge pixel of the opposite polarity 2 to `width` px from it
-// along the normal, on either side, is the stroke's other edge. When both are found along
-// stroke_min_share of the samples, `out` is the ellipse fitted to the midpoints between them.
-bool StrokeCentre(const Ellipse& e, const EdgeMapView& edges, const MomentFrame& frame,
-                  const EllipseOptions& options, double cos2_max, Ellipse& out) {
+// is one edge of the curve, and an edge pixel of the opposite polarity and a similar step
+// (kStrokeMinStepRatio), 2 px to `width` px from it along the normal on either side, is the
+// stroke's other edge. When both are found along stroke_min_share of the samples, the result
+// is the ellipse fitted to the midpoints between the two edge pixels (their centres projected
+// on the normal), if it stays within reach of `e`.
+std::optional<Ellipse> StrokeCentre(const Ellipse& e, const EdgeMapView& edges,
+                                    const MomentFrame& frame, const EllipseOptions& options,
+                                    double cos2_max) {
   const double width =
       std::min<double>(options.stroke_max_width_px, options.stroke_max_width_fraction * e.b);
-  if (width < kStrokeMinWidthPx) return false;
+  if (width < kStrokeMinWidthPx) return std::nullopt;
   const EllipseFrame f(e);
   // The edge pixel at (x, y), if any, whose gradient is within the support angle of the
-  // normal: +1 when the gradient points along n, -1 against it, 0 for none.
-  const auto polarity = [&](double x, double y, double nx, double ny) {
+  // normal n: its polarity (+1 when the gradient points along n, -1 against it, 0 for none),
+  // the gradient's component along n, and its centre's offset from (ox, oy) along n.
+  struct Probe {
+    int sign = 0;
+    double step = 0, offset = 0;
+  };
+  const auto probe = [&](double x, double y, double ox, double oy, double nx, double ny) {
+    Probe r;
     const long px = std::lround(x), py = std::lround(y);
-    if (px < 0 || py < 0 || px >= edges.width || py >= edges.height) return 0;
+    if (px < 0 || py < 0 || px >= edges.width || py >= edges.height) return r;
     const std::size_t p = static_cast<std::size_t>(py) * static_cast<std::size_t>(edges.width) +
                           static_cast<std::size_t>(px);
-    if (edges.state[p] != kEdgePixelState) return 0;
+    if (edges.state[p] != kEdgePixelState) return r;
     const double gx = edges.edge_gx[p], gy = edges.edge_gy[p];
     const double dot = gx * nx + gy * ny;
-    if (dot * dot < cos2_max * (gx * gx + gy * gy)) return 0;
-    return dot > 0 ? 1 : -1;
+    if (dot * dot < cos2_max * (gx * gx + gy * gy)) return r;
+    r.sign = dot > 0 ? 1 : -1;
+    r.step = std::abs(dot);
+    r.offset = (static_cast<double>(px) - ox) * nx + (static_cast<double>(py) - oy) * ny;
+    return r;
   };
   ConicMoments moments;
   int samples = 0, strokes = 0;
@@ -130,30 +151,28 @@ bool StrokeCentre(const Ellipse& e, const EdgeMapView& edges, const MomentFrame&
     t += 1.0 / Hypot(e.a * st, e.b * ct);
     ++samples;
     // This curve's edge: the nearest of the offsets 0, +1, -1 (x the support tolerance).
-    int sign = 0;
+    Probe own;
     double r0 = 0;
     for (const double o : {0.0, 1.0, -1.0}) {
-      const double r = o * options.support_tolerance_px;
-      sign = polarity(x + r * nx, y + r * ny, nx, ny);
-      if (sign != 0) {
-        r0 = r;
-        break;
-      }
+      r0 = o * options.support_tolerance_px;
+      own = probe(x + r0 * nx, y + r0 * ny, x, y, nx, ny);
+      if (own.sign != 0) break;
     }
-    if (sign == 0) continue;
-    // The other edge: the nearest of opposite polarity, whole pixels out on both sides.
-    for (double d = kStrokeMinWidthPx; d <= width; d += 1.0) {
-      double r1 = 0;
-      bool found = false;
+    if (own.sign == 0) continue;
+    // The other edge: the nearest of opposite polarity and a similar step, on either side.
+    for (double d = kStrokeMinWidthPx; d <= width; d += kStrokeProbeStepPx) {
+      Probe other;
       for (const double side : {1.0, -1.0}) {
-        if (polarity(x + (r0 + side * d) * nx, y + (r0 + side * d) * ny, nx, ny) == -sign) {
-          r1 = r0 + side * d;
-          found = true;
+        const double r = r0 + side * d;
+        const Probe p = probe(x + r * nx, y + r * ny, x, y, nx, ny);
+        if (p.sign == -own.sign &&
+            std::min(p.step, own.step) >= kStrokeMinStepRatio * std::max(p.step, own.step)) {
+          other = p;
           break;
         }
       }
-      if (!found) continue;
-      const double m = 0.5 * (r0 + r1);
+      if (other.sign == 0) continue;
+      const double m = 0.5 * (own.offset + other.offset);
       moments.Add(frame, x + m * nx, y + m * ny);
       ++strokes;
       break;
@@ -161,20 +180,21 @@ bool StrokeCentre(const Ellipse& e, const EdgeMapView& edges, const MomentFrame&
   }
   if (samples == 0 ||
       static_cast<double>(strokes) < options.stroke_min_share * static_cast<double>(samples)) {
-    return false;
+    return std::nullopt;
   }
   Ellipse centre;
-  if (!FitEllipseMoments(moments, frame, centre)) return false;
-  // The centre line lies within half a stroke of the edge it was found from along the normal;
-  // where a flat ellipse curves most the offset runs along the axis, and an axis moves by up
-  // to the whole stroke (a 2-px ring at 1 : 5: its edges' a differ by 5.5 px).
+  if (!FitEllipseMoments(moments, frame, centre)) return std::nullopt;
+  // Along the normal the centre line lies half a stroke from either edge. Where a flat ellipse
+  // curves most, the offset curve of an edge is no ellipse, and the fit's axes move by more: a
+  // 2-px ring at 1 : 5 has edges whose a differ by 5.5 px, so the centre line's a lies 2.75 px
+  // from each. `reach` (the stroke width plus the support tolerance, 5 px at most) bounds
+  // that; a refit farther off is not this stroke's.
   const double reach = width + options.support_tolerance_px;
   if (Hypot(centre.cx - e.cx, centre.cy - e.cy) > reach || std::abs(centre.a - e.a) > reach ||
       std::abs(centre.b - e.b) > reach) {
-    return false;
+    return std::nullopt;
   }
-  out = centre;
-  return true;
+  return centre;
 }
 
 }  // namespace
@@ -184,7 +204,8 @@ EllipseAcceptance AcceptEllipse(float support, float coverage, int supported_px,
   const double px = static_cast<double>(supported_px);
   EllipseAcceptance a;
   a.whole = (support >= o.min_support && coverage >= o.min_coverage) ||
-            (support >= o.edge_confirmed_support && coverage >= o.edge_confirmed_coverage);
+            (support >= o.edge_confirmed_support && coverage >= o.edge_confirmed_coverage &&
+             px >= o.min_partial_supported_px);
   a.partial =
       support >= o.min_partial && coverage >= o.min_partial && px >= o.min_partial_supported_px;
   a.cap = o.cap_partial > 0 && support >= o.cap_partial && coverage >= o.cap_partial &&
@@ -521,10 +542,12 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     bool whole = false, partial = false;
   };
   const bool caps = options.cap_partial > 0;
+  const float edge_confirmed =
+      options.edge_confirmed_support <= 1 ? options.edge_confirmed_coverage : 1.0f;
   const float least_coverage =
-      caps ? std::min({options.min_coverage, options.min_partial, options.cap_partial,
-                       options.edge_confirmed_coverage})
-           : std::min({options.min_coverage, options.min_partial, options.edge_confirmed_coverage});
+      caps ? std::min(
+                 {options.min_coverage, options.min_partial, options.cap_partial, edge_confirmed})
+           : std::min({options.min_coverage, options.min_partial, edge_confirmed});
   // The axis test, first in both validations below (before their coverage and RMS work).
   const auto axes_ok = [&](const Ellipse& e) {
     return e.b >= options.min_semi_minor_px && e.b >= options.min_axis_ratio * e.a;
@@ -702,7 +725,12 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
       if (!validate(current, group_, v)) continue;
       fallback = true;
     }
-    if (options.stroke_centres) StrokeCentre(current, edges, frame, options, cos2_max, current);
+    // A thin ring's centre line (EllipseOptions::stroke_centres), for cap candidates too. It
+    // keeps the edge fit's support and rank, and must pass the size tests the edge fit passed.
+    if (options.stroke_centres) {
+      const std::optional<Ellipse> centre = StrokeCentre(current, edges, frame, options, cos2_max);
+      if (centre && axes_ok(*centre) && large_enough(*centre)) current = *centre;
+    }
     const bool cap_only = fallback || (!v.whole && !v.partial);
     const float score = static_cast<float>(v.supported) * v.support;
     candidates_.push_back({current, v.support, v.covered, score, v.rms,

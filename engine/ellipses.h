@@ -74,15 +74,15 @@ struct EllipseOptions {
   float min_support = 0.75f;
   float min_partial = 0.45f;
   float min_partial_supported_px = 100.0f;
-  // An ellipse supported on the edge map along edge_confirmed_support of its perimeter is
-  // whole when its arcs cover edge_confirmed_coverage of it (min_coverage's job, that the fit
-  // is not extrapolated from a short curve, is done by the edges). A rim's edge that is cut
-  // into pieces, by a pole in front of a round sign or by texture across a cap, gives arcs
-  // on only part of it. 0.85 is the least value that changed no set but clutter (+2 true, +1
-  // false ellipses; 0.75 and 0.8 added 9 and 1 false ones on playground-seq, and 0.75 found
-  // the smartphone set's third sign, supported along 0.77); 0.35 is cap_partial's coverage
-  // (docs/RESULTS.md, "Rims on the edge map"). Above 1: off.
-  float edge_confirmed_support = 0.85f;
+  // An ellipse supported on the edge map along edge_confirmed_support of its perimeter, over
+  // at least min_partial_supported_px, is whole when its arcs cover edge_confirmed_coverage
+  // of it (min_coverage's job, that the fit is not extrapolated from a short curve, is done by
+  // the edges). A rim's edge that is cut into pieces, by a pole in front of a round sign or by
+  // texture across a cap, gives arcs on only part of it. The support is min_support's, what a
+  // whole ellipse needs anyway; the coverage cap_partial's, the least any ellipse here needs.
+  // 0.8 and 0.85 gave the same except on the smartphone set, whose sign crossed by its pole
+  // (support 0.77) only 0.75 finds (docs/RESULTS.md, "Rims on the edge map"). Above 1: off.
+  float edge_confirmed_support = 0.75f;
   float edge_confirmed_coverage = 0.35f;
   // Cap candidates: an ellipse that fails the tests above but passes the partial test with
   // these laxer bounds is kept for the cylinder formers alone -- not reported, not used by the
@@ -147,16 +147,23 @@ struct EllipseOptions {
   float duplicate_fraction = 0.15f;
   // Thin strokes: a ring drawn with a line (a glyph's loop, a painted circle) has two edges of
   // opposite polarity, and its arcs may come from either, so the group's fit mixes the two
-  // (a from the outer edge, b from the inner one). When an opposite-polarity edge runs
-  // beside the ellipse's own, 2 px to stroke_max_width_px (and at most
+  // (a from the outer edge, b from the inner one). When an opposite-polarity edge of a similar
+  // step runs beside the ellipse's own, 2 px to stroke_max_width_px (and at most
   // stroke_max_width_fraction of b) away, along stroke_min_share of its perimeter, the
   // ellipse becomes the one fitted to the midpoints: the stroke's centre line, which is where
-  // the ring is (the Prasad labels put thin rings there too). Support and rank stay the edge's.
+  // the ring is (the Prasad labels put thin rings there too). Support and rank stay the edge's;
+  // cap candidates are refitted too. A wider band is two edges, each its own ellipse.
   bool stroke_centres = true;
+  // The glyph strokes of Prasad's 027_0003 are 2-3 px wide at their loops; 4 px leaves a pixel
+  // of margin (not tuned).
   float stroke_max_width_px = 4.0f;
-  // A flat cap's two rims are 2b apart across its middle: under 0.75 b they are no stroke. At
-  // 0.5, a 3-px glyph loop of b = 5.9 px on Prasad's 027_0003 stayed a mixed fit.
+  // A flat cap's two rims are 2b apart across its middle, over 0.75 b. Toward its vertices the
+  // chord along the normal shortens (to about 0.6 b at b / a = 0.12); there what keeps the
+  // rims from pairing is the support angle, which the other rim's gradient fails. At 0.5 b, a
+  // 3-px glyph loop of b = 5.9 px on Prasad's 027_0003 stayed a mixed fit.
   float stroke_max_width_fraction = 0.75f;
+  // Half the perimeter: a stroke along half a ring, the share at which the partial test
+  // (min_partial, 0.45) trusts half an ellipse; the drawn rings of the tests pair along 0.9.
   float stroke_min_share = 0.5f;
 };
 

@@ -58,6 +58,7 @@ Status LineGroupingOptions::Validate() const {
   if (!(max_behind_px >= 0)) return InvalidArgument("max_behind_px must be >= 0");
   if (!(normal_length_factor > 0)) return InvalidArgument("normal_length_factor must be > 0");
   if (max_hops < 0) return InvalidArgument("max_hops must be >= 0");
+  // 1000: a normal would grow once in a thousand cycles of its end, far past any useful odds.
   if (tangent_odds < 0 || tangent_odds > 1000)
     return InvalidArgument("tangent_odds must be in [0, 1000]");
   if (!(ellipse_line_factor > 0)) return InvalidArgument("ellipse_line_factor must be > 0");

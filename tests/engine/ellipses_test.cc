@@ -278,6 +278,8 @@ constexpr Tolerance kOutlineTolerance{0.5, 1.25, 1.0 * kDegree};
 // the two edges, which the smoothing pushes apart symmetrically: it comes out as close to the
 // middle of the drawn boundaries as a single edge does to its boundary.
 constexpr Tolerance kCentreLineTolerance{0.5, 0.5, 1.0 * kDegree};
+// A disc's rim beside a halo: the halo's edge, 2.5 px out, pulls the blurred rim a little.
+constexpr Tolerance kHaloTolerance{0.5, 0.6, 2.0 * kDegree};
 
 // The middle of the inner and the outer boundary: where the drawn ring is.
 Ellipse CentreLine(const Ellipse& inner, const Ellipse& outer) {
@@ -336,11 +338,33 @@ TEST_P(OutlineEllipseTest, FoundAtItsEdgesWithoutStrokeCentres) {
 INSTANTIATE_TEST_SUITE_P(RunLowLevelSerial, OutlineEllipseTest, ::testing::ValuesIn(DrawnCases()),
                          CaseName);
 
+// A dark disc with a light halo 2.5 px wide on a mid-grey ground: the rim and the halo's
+// outer edge have opposite polarities, like a stroke's two edges, but the rim steps 220 grey
+// levels and the halo's edge 90, so the disc keeps its rim (EllipseOptions::stroke_centres
+// pairs only edges whose steps are within a factor 2). Faint squares elsewhere lower the
+// image-derived hysteresis thresholds, so that the halo's weaker edge is an edge at all.
+TEST(RunLowLevelSerial, HaloedDiscKeepsItsRim) {
+  const Ellipse disc{kCx, kCy, 40, 30, 20 * kDegree};
+  const Ellipse halo{kCx, kCy, 42.5, 32.5, 20 * kDegree};
+  const Ellipse rim = DrawnBoundaries(disc, kFilled).at(0);
+  cv::Mat image = testing::FlatImage(kVga, 150);
+  for (int k = 0; k < 6; ++k) {
+    cv::rectangle(image, cv::Rect(40 + 95 * k, 40, 40, 40), cv::Scalar(170), cv::FILLED);
+    cv::rectangle(image, cv::Rect(40 + 95 * k, 400, 40, 40), cv::Scalar(130), cv::FILLED);
+  }
+  DrawEllipse(image, halo, 240, kFilled);
+  DrawEllipse(image, disc, 20, kFilled);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 1.0);
+  const std::vector<Ellipse> found = Unmasked(Detect(image));
+  SCOPED_TRACE("rim " + Str(rim) + "; " + Describe(found));
+  EXPECT_EQ(CountMatches(found, rim, kHaloTolerance), 1);
+}
+
 // --- Acceptance: edge support standing in for the arcs' coverage ---
 
 // A rim cut into pieces (a pole in front of a round sign) gives arcs on part of it, while its
-// edge pixels still follow the whole ellipse: with edge support of 0.85 or more, 35 % of arc
-// coverage makes a whole ellipse (EllipseOptions::edge_confirmed_support).
+// edge pixels still follow the whole ellipse: with edge support of 0.75 or more over 100 px,
+// 35 % of arc coverage makes a whole ellipse (EllipseOptions::edge_confirmed_support).
 TEST(AcceptEllipse, EdgeSupportStandsInForArcCoverage) {
   const EllipseOptions o;
   // Whole by the arcs' coverage, as the reference asks (2.6).
@@ -349,8 +373,9 @@ TEST(AcceptEllipse, EdgeSupportStandsInForArcCoverage) {
   const EllipseAcceptance cut = AcceptEllipse(0.9f, 0.4f, 300, false, o);
   EXPECT_TRUE(cut.whole);
   EXPECT_FALSE(cut.partial);
-  EXPECT_FALSE(AcceptEllipse(0.84f, 0.4f, 300, false, o).whole);  // support short of 0.85
+  EXPECT_FALSE(AcceptEllipse(0.74f, 0.4f, 300, false, o).whole);  // support short of 0.75
   EXPECT_FALSE(AcceptEllipse(0.9f, 0.3f, 300, false, o).whole);   // too little arc to fit
+  EXPECT_FALSE(AcceptEllipse(0.9f, 0.4f, 90, false, o).whole);    // under 100 supported px
   EllipseOptions off = o;
   off.edge_confirmed_support = 2;
   const EllipseAcceptance without = AcceptEllipse(0.9f, 0.4f, 300, false, off);
