@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 #include <opencv2/imgproc.hpp>
@@ -73,12 +74,16 @@ Status EnsureDir(const fs::path& dir) {
 
 namespace {
 struct Setting {
+  // Booleans take 0 or 1, integers whole numbers within int's range; the rest any finite number.
+  enum class Kind { kNumber, kInteger, kBool };
   const char* name;
   void (*apply)(StreamOptions&, double);
+  Kind kind = Kind::kNumber;
 };
-// Booleans take 0 or 1.
+using Kind = Setting::Kind;
 constexpr Setting kSettings[] = {
-    {"edges.colour", [](StreamOptions& o, double v) { o.low_level.edges.colour = v != 0; }},
+    {"edges.colour", [](StreamOptions& o, double v) { o.low_level.edges.colour = v != 0; },
+     Kind::kBool},
     {"edges.colour_weight",
      [](StreamOptions& o, double v) { o.low_level.edges.colour_weight = static_cast<float>(v); }},
     {"edges.high_factor",
@@ -90,16 +95,18 @@ constexpr Setting kSettings[] = {
     {"lines.min_length_px",
      [](StreamOptions& o, double v) { o.low_level.lines.min_length_px = static_cast<float>(v); }},
     {"closures.max_paths",
-     [](StreamOptions& o, double v) { o.gestalts.closures.max_paths = static_cast<int>(v); }},
+     [](StreamOptions& o, double v) { o.gestalts.closures.max_paths = static_cast<int>(v); },
+     Kind::kInteger},
     {"closures.max_cost", [](StreamOptions& o, double v) { o.gestalts.closures.max_cost = v; }},
     {"closures.max_settled",
-     [](StreamOptions& o, double v) { o.gestalts.closures.max_settled = static_cast<int>(v); }},
+     [](StreamOptions& o, double v) { o.gestalts.closures.max_settled = static_cast<int>(v); },
+     Kind::kInteger},
     {"rectangles.min_support",
      [](StreamOptions& o, double v) { o.gestalts.rectangles.min_support = v; }},
     {"rectangles.max_side_angle",
      [](StreamOptions& o, double v) { o.gestalts.rectangles.max_side_angle = v; }},
     {"rectangles.crossings",
-     [](StreamOptions& o, double v) { o.gestalts.rectangles.crossings = v != 0; }},
+     [](StreamOptions& o, double v) { o.gestalts.rectangles.crossings = v != 0; }, Kind::kBool},
     {"rectangles.crossing_min_cover",
      [](StreamOptions& o, double v) { o.gestalts.rectangles.crossing_min_cover = v; }},
     {"rectangles.crossing_margin",
@@ -111,14 +118,16 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.flaps.thin_face_fraction = v; }},
     {"flaps.upright_tolerance",
      [](StreamOptions& o, double v) { o.gestalts.flaps.upright_tolerance = v; }},
-    {"flaps.nested_tops",
-     [](StreamOptions& o, double v) { o.gestalts.flaps.nested_tops = v != 0; }},
+    {"flaps.nested_tops", [](StreamOptions& o, double v) { o.gestalts.flaps.nested_tops = v != 0; },
+     Kind::kBool},
     {"flaps.min_sig_fraction",
      [](StreamOptions& o, double v) { o.gestalts.flaps.min_sig_fraction = v; }},
     {"cubes.edge_closing",
-     [](StreamOptions& o, double v) { o.gestalts.cubes.edge_closing = v != 0; }},
-    {"cubes.two_faces", [](StreamOptions& o, double v) { o.gestalts.cubes.two_faces = v != 0; }},
-    {"cubes.cut_faces", [](StreamOptions& o, double v) { o.gestalts.cubes.cut_faces = v != 0; }},
+     [](StreamOptions& o, double v) { o.gestalts.cubes.edge_closing = v != 0; }, Kind::kBool},
+    {"cubes.two_faces", [](StreamOptions& o, double v) { o.gestalts.cubes.two_faces = v != 0; },
+     Kind::kBool},
+    {"cubes.cut_faces", [](StreamOptions& o, double v) { o.gestalts.cubes.cut_faces = v != 0; },
+     Kind::kBool},
     {"cubes.max_cut_fraction",
      [](StreamOptions& o, double v) { o.gestalts.cubes.max_cut_fraction = v; }},
     {"cubes.min_edge_step", [](StreamOptions& o, double v) { o.gestalts.cubes.min_edge_step = v; }},
@@ -128,9 +137,9 @@ constexpr Setting kSettings[] = {
     {"cubes.max_front_shading",
      [](StreamOptions& o, double v) { o.gestalts.cubes.max_front_shading = v; }},
     {"cubes.weak_cubes_claim",
-     [](StreamOptions& o, double v) { o.gestalts.cubes.weak_cubes_claim = v != 0; }},
-    {"cubes.silhouettes",
-     [](StreamOptions& o, double v) { o.gestalts.cubes.silhouettes = v != 0; }},
+     [](StreamOptions& o, double v) { o.gestalts.cubes.weak_cubes_claim = v != 0; }, Kind::kBool},
+    {"cubes.silhouettes", [](StreamOptions& o, double v) { o.gestalts.cubes.silhouettes = v != 0; },
+     Kind::kBool},
     {"cubes.silhouette_min_turn",
      [](StreamOptions& o, double v) { o.gestalts.cubes.silhouette_min_turn = v; }},
     {"cubes.silhouette_max_angle",
@@ -140,7 +149,8 @@ constexpr Setting kSettings[] = {
     {"arcs.min_sagitta_px",
      [](StreamOptions& o, double v) { o.low_level.arcs.min_sagitta_px = static_cast<float>(v); }},
     {"arcs.trials",
-     [](StreamOptions& o, double v) { o.low_level.arcs.trials = static_cast<int>(v); }},
+     [](StreamOptions& o, double v) { o.low_level.arcs.trials = static_cast<int>(v); },
+     Kind::kInteger},
     {"arcs.tolerance_px",
      [](StreamOptions& o, double v) { o.low_level.arcs.tolerance_px = static_cast<float>(v); }},
     {"ellipses.group_tolerance_px",
@@ -188,10 +198,12 @@ constexpr Setting kSettings[] = {
        o.low_level.ellipses.strip_cap_supported_px = static_cast<float>(v);
      }},
     {"ellipses.cap_seed_retry",
-     [](StreamOptions& o, double v) { o.low_level.ellipses.cap_seed_retry = v != 0; }},
-    {"ellipses.strips", [](StreamOptions& o, double v) { o.low_level.ellipses.strips = v != 0; }},
+     [](StreamOptions& o, double v) { o.low_level.ellipses.cap_seed_retry = v != 0; }, Kind::kBool},
+    {"ellipses.strips", [](StreamOptions& o, double v) { o.low_level.ellipses.strips = v != 0; },
+     Kind::kBool},
     {"ellipses.strips_reported",
-     [](StreamOptions& o, double v) { o.low_level.ellipses.strips_reported = v != 0; }},
+     [](StreamOptions& o, double v) { o.low_level.ellipses.strips_reported = v != 0; },
+     Kind::kBool},
     {"ellipses.strip_max_angle",
      [](StreamOptions& o, double v) {
        o.low_level.ellipses.strip_max_angle = static_cast<float>(v);
@@ -213,20 +225,24 @@ constexpr Setting kSettings[] = {
        o.low_level.ellipses.edge_confirmed_coverage = static_cast<float>(v);
      }},
     {"ellipses.stroke_centres",
-     [](StreamOptions& o, double v) { o.low_level.ellipses.stroke_centres = v != 0; }},
+     [](StreamOptions& o, double v) { o.low_level.ellipses.stroke_centres = v != 0; }, Kind::kBool},
     {"ellipses.stroke_max_width_px",
-     [](StreamOptions& o,
-        double v) { o.low_level.ellipses.stroke_max_width_px = static_cast<float>(v); }},
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.stroke_max_width_px = static_cast<float>(v);
+     }},
     {"ellipses.stroke_max_width_fraction",
-     [](StreamOptions& o,
-        double v) { o.low_level.ellipses.stroke_max_width_fraction = static_cast<float>(v); }},
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.stroke_max_width_fraction = static_cast<float>(v);
+     }},
     {"ellipses.stroke_min_share",
-     [](StreamOptions& o,
-        double v) { o.low_level.ellipses.stroke_min_share = static_cast<float>(v); }},
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.stroke_min_share = static_cast<float>(v);
+     }},
     {"ellipses.support_max_angle",
-     [](StreamOptions& o,
-        double v) { o.low_level.ellipses.support_max_angle = static_cast<float>(v); }},
-    {"curves", [](StreamOptions& o, double v) { o.low_level.curves = v != 0; }},
+     [](StreamOptions& o, double v) {
+       o.low_level.ellipses.support_max_angle = static_cast<float>(v);
+     }},
+    {"curves", [](StreamOptions& o, double v) { o.low_level.curves = v != 0; }, Kind::kBool},
     {"ejunctions.min_angle",
      [](StreamOptions& o, double v) { o.gestalts.lines.min_ejunction_angle = v; }},
     {"ejunctions.max_gap",
@@ -234,13 +250,14 @@ constexpr Setting kSettings[] = {
     {"ejunctions.max_behind",
      [](StreamOptions& o, double v) { o.gestalts.lines.max_ejunction_behind = v; }},
     {"growth.tangent_odds",
-     [](StreamOptions& o, double v) { o.gestalts.lines.tangent_odds = static_cast<int>(v); }},
+     [](StreamOptions& o, double v) { o.gestalts.lines.tangent_odds = static_cast<int>(v); },
+     Kind::kInteger},
     {"growth.normal_length_factor",
      [](StreamOptions& o, double v) { o.gestalts.lines.normal_length_factor = v; }},
     {"junctions.max_behind_px",
      [](StreamOptions& o, double v) { o.gestalts.lines.max_behind_px = v; }},
     {"junctions.grey_factor",
-     [](StreamOptions& o, double v) { o.gestalts.lines.grey_factor = v != 0; }},
+     [](StreamOptions& o, double v) { o.gestalts.lines.grey_factor = v != 0; }, Kind::kBool},
     {"junctions.min_grey_factor",
      [](StreamOptions& o, double v) { o.gestalts.lines.min_grey_factor = v; }},
     {"apexes.min_angle", [](StreamOptions& o, double v) { o.gestalts.lines.min_apex_angle = v; }},
@@ -257,17 +274,18 @@ constexpr Setting kSettings[] = {
     {"cylinders.min_polarity",
      [](StreamOptions& o, double v) { o.gestalts.cylinders.min_polarity = v; }},
     {"cones.min_polarity", [](StreamOptions& o, double v) { o.gestalts.cones.min_polarity = v; }},
-    {"cylinders.one_cap",
-     [](StreamOptions& o, double v) { o.gestalts.cylinders.one_cap = v != 0; }},
+    {"cylinders.one_cap", [](StreamOptions& o, double v) { o.gestalts.cylinders.one_cap = v != 0; },
+     Kind::kBool},
     {"cylinders.min_body_shading",
      [](StreamOptions& o, double v) { o.gestalts.cylinders.min_body_shading = v; }},
     {"cylinders.max_shading_along",
      [](StreamOptions& o, double v) { o.gestalts.cylinders.max_shading_along = v; }},
     {"cylinders.silhouettes",
-     [](StreamOptions& o, double v) { o.gestalts.cylinders.silhouettes = v != 0; }},
-    {"cylinders.rims", [](StreamOptions& o, double v) { o.gestalts.cylinders.rims = v != 0; }},
+     [](StreamOptions& o, double v) { o.gestalts.cylinders.silhouettes = v != 0; }, Kind::kBool},
+    {"cylinders.rims", [](StreamOptions& o, double v) { o.gestalts.cylinders.rims = v != 0; },
+     Kind::kBool},
     {"cylinders.near_rims",
-     [](StreamOptions& o, double v) { o.gestalts.cylinders.near_rims = v != 0; }},
+     [](StreamOptions& o, double v) { o.gestalts.cylinders.near_rims = v != 0; }, Kind::kBool},
     {"cylinders.min_near_rim_radius",
      [](StreamOptions& o, double v) { o.gestalts.cylinders.min_near_rim_radius = v; }},
     {"cylinders.min_rim_span",
@@ -290,7 +308,8 @@ constexpr Setting kSettings[] = {
      [](StreamOptions& o, double v) { o.gestalts.cylinders.max_silhouette_roundness = v; }},
     {"cylinders.silhouettes_on_cap_candidates",
      [](StreamOptions& o,
-        double v) { o.gestalts.cylinders.silhouettes_on_cap_candidates = v != 0; }},
+        double v) { o.gestalts.cylinders.silhouettes_on_cap_candidates = v != 0; },
+     Kind::kBool},
     {"cylinders.max_cap_face_edges",
      [](StreamOptions& o, double v) { o.gestalts.cylinders.max_cap_face_edges = v; }},
     {"cylinders.min_inner_contrast",
@@ -304,11 +323,11 @@ constexpr Setting kSettings[] = {
     {"cones.min_base_depth_px",
      [](StreamOptions& o, double v) { o.gestalts.cones.min_base_depth_px = v; }},
     {"verdicts.silhouettes",
-     [](StreamOptions& o, double v) { o.gestalts.verdicts.silhouettes = v != 0; }},
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.silhouettes = v != 0; }, Kind::kBool},
     {"verdicts.silhouette_overlap",
      [](StreamOptions& o, double v) { o.gestalts.verdicts.silhouette_overlap = v; }},
     {"verdicts.strip_caps",
-     [](StreamOptions& o, double v) { o.gestalts.verdicts.strip_caps = v != 0; }},
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.strip_caps = v != 0; }, Kind::kBool},
     {"verdicts.min_axis_ratio",
      [](StreamOptions& o, double v) { o.gestalts.verdicts.min_axis_ratio = v; }},
     {"verdicts.flat_max_minor_px",
@@ -316,7 +335,7 @@ constexpr Setting kSettings[] = {
     {"verdicts.max_interior_shading",
      [](StreamOptions& o, double v) { o.gestalts.verdicts.max_interior_shading = v; }},
     {"verdicts.two_cap_caps",
-     [](StreamOptions& o, double v) { o.gestalts.verdicts.two_cap_caps = v != 0; }},
+     [](StreamOptions& o, double v) { o.gestalts.verdicts.two_cap_caps = v != 0; }, Kind::kBool},
     {"verdicts.min_arc_cap_support",
      [](StreamOptions& o, double v) { o.gestalts.verdicts.min_arc_cap_support = v; }},
     {"verdicts.duplicate_overlap",
@@ -340,6 +359,13 @@ Status ApplySetting(const std::string& setting, StreamOptions& options) {
     const double v = std::strtod(value.c_str(), &end);
     if (value.empty() || end == nullptr || *end != '\0' || !std::isfinite(v)) {
       return InvalidArgument("--set " + name + ": expected a number, got '" + value + "'");
+    }
+    if (s.kind == Kind::kBool && v != 0 && v != 1) {
+      return InvalidArgument("--set " + name + ": expected 0 or 1, got '" + value + "'");
+    }
+    if (s.kind == Kind::kInteger && (v != std::floor(v) || v < std::numeric_limits<int>::min() ||
+                                     v > std::numeric_limits<int>::max())) {
+      return InvalidArgument("--set " + name + ": expected a whole number, got '" + value + "'");
     }
     s.apply(options, v);
     return Status::Ok();

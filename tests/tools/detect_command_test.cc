@@ -367,6 +367,22 @@ TEST(GestaltCli, SetOverridesAThresholdAndRejectsUnknownNamesAndBadValues) {
   const Result apex = RunGestalt({"detect", "-q", "--set", "cones.max_apex_angle=-1", img}, dir);
   EXPECT_EQ(apex.exit_code, 2);
   EXPECT_NE(apex.err.find("cones.max_apex_angle"), std::string::npos) << apex.err;
+  // Integers must be whole, booleans 0 or 1: neither is rounded or read as "not zero".
+  const Result half = RunGestalt({"detect", "-q", "--set", "growth.tangent_odds=1.5", img}, dir);
+  EXPECT_EQ(half.exit_code, 2);
+  EXPECT_NE(half.err.find("growth.tangent_odds: expected a whole number"), std::string::npos)
+      << half.err;
+  const Result huge = RunGestalt({"detect", "-q", "--set", "arcs.trials=1e12", img}, dir);
+  EXPECT_EQ(huge.exit_code, 2);
+  EXPECT_NE(huge.err.find("arcs.trials: expected a whole number"), std::string::npos) << huge.err;
+  const Result two = RunGestalt({"detect", "-q", "--set", "ellipses.stroke_centres=2", img}, dir);
+  EXPECT_EQ(two.exit_code, 2);
+  EXPECT_NE(two.err.find("ellipses.stroke_centres: expected 0 or 1"), std::string::npos) << two.err;
+  EXPECT_EQ(RunGestalt({"detect", "-q", "--budget-cycles", "100", "--set", "growth.tangent_odds=2",
+                        "--set", "ellipses.stroke_centres=0", img},
+                       dir)
+                .exit_code,
+            0);
 }
 
 TEST(GestaltCli, UnusableOutputFolderIsAnError) {
