@@ -101,6 +101,39 @@ double WrapPositive(double a) {
   return a < 0 ? a + kTwoPi : a;
 }
 
+// Walks the perimeter of `e` (prepared as `f`) about every pixel of arc length, calling
+// visit(x, y, nx, ny) with each point and the unit outward normal there.
+template <typename Visit>
+void WalkPerimeter(const Ellipse& e, const EllipseFrame& f, Visit&& visit) {
+  for (double t = 0; t < kTwoPi;) {
+    const double ct = std::cos(t), st = std::sin(t);
+    const double x = e.cx + e.a * ct * f.c - e.b * st * f.s;
+    const double y = e.cy + e.a * ct * f.s + e.b * st * f.c;
+    const double lx = ct / e.a, ly = st / e.b;  // normal in the ellipse's frame
+    double nx = lx * f.c - ly * f.s, ny = lx * f.s + ly * f.c;
+    const double norm = Hypot(nx, ny);
+    nx /= norm;
+    ny /= norm;
+    visit(x, y, nx, ny);
+    t += 1.0 / Hypot(e.a * st, e.b * ct);
+  }
+}
+
+// The gradient component along the unit normal (nx, ny) at pixel (px, py), when that pixel is
+// an edge pixel whose gradient lies within the support angle of the normal (cos2_max: the
+// angle's squared cosine); none off the image or otherwise.
+std::optional<double> NormalStep(const EdgeMapView& edges, long px, long py, double nx, double ny,
+                                 double cos2_max) {
+  if (px < 0 || py < 0 || px >= edges.width || py >= edges.height) return std::nullopt;
+  const std::size_t p = static_cast<std::size_t>(py) * static_cast<std::size_t>(edges.width) +
+                        static_cast<std::size_t>(px);
+  if (edges.state[p] != kEdgePixelState) return std::nullopt;
+  const double gx = edges.edge_gx[p], gy = edges.edge_gy[p];
+  const double dot = gx * nx + gy * ny;
+  if (dot * dot < cos2_max * (gx * gx + gy * gy)) return std::nullopt;
+  return dot;
+}
+
 // EllipseOptions::stroke_centres. The perimeter of `e` is sampled about every pixel; at each
 // sample an edge pixel within the support tolerance whose gradient is normal to the ellipse
 // is one edge of the curve, and an edge pixel of the opposite polarity and a similar step
@@ -125,30 +158,16 @@ std::optional<Ellipse> StrokeCentre(const Ellipse& e, const EdgeMapView& edges,
   const auto probe = [&](double x, double y, double ox, double oy, double nx, double ny) {
     Probe r;
     const long px = std::lround(x), py = std::lround(y);
-    if (px < 0 || py < 0 || px >= edges.width || py >= edges.height) return r;
-    const std::size_t p = static_cast<std::size_t>(py) * static_cast<std::size_t>(edges.width) +
-                          static_cast<std::size_t>(px);
-    if (edges.state[p] != kEdgePixelState) return r;
-    const double gx = edges.edge_gx[p], gy = edges.edge_gy[p];
-    const double dot = gx * nx + gy * ny;
-    if (dot * dot < cos2_max * (gx * gx + gy * gy)) return r;
-    r.sign = dot > 0 ? 1 : -1;
-    r.step = std::abs(dot);
+    const std::optional<double> dot = NormalStep(edges, px, py, nx, ny, cos2_max);
+    if (!dot) return r;
+    r.sign = *dot > 0 ? 1 : -1;
+    r.step = std::abs(*dot);
     r.offset = (static_cast<double>(px) - ox) * nx + (static_cast<double>(py) - oy) * ny;
     return r;
   };
   ConicMoments moments;
   int samples = 0, strokes = 0;
-  for (double t = 0; t < kTwoPi;) {
-    const double ct = std::cos(t), st = std::sin(t);
-    const double x = e.cx + e.a * ct * f.c - e.b * st * f.s;
-    const double y = e.cy + e.a * ct * f.s + e.b * st * f.c;
-    const double lx = ct / e.a, ly = st / e.b;
-    double nx = lx * f.c - ly * f.s, ny = lx * f.s + ly * f.c;
-    const double norm = Hypot(nx, ny);
-    nx /= norm;
-    ny /= norm;
-    t += 1.0 / Hypot(e.a * st, e.b * ct);
+  WalkPerimeter(e, f, [&](double x, double y, double nx, double ny) {
     ++samples;
     // This curve's edge: the nearest of the offsets 0, +1, -1 (x the support tolerance).
     Probe own;
@@ -158,26 +177,22 @@ std::optional<Ellipse> StrokeCentre(const Ellipse& e, const EdgeMapView& edges,
       own = probe(x + r0 * nx, y + r0 * ny, x, y, nx, ny);
       if (own.sign != 0) break;
     }
-    if (own.sign == 0) continue;
+    if (own.sign == 0) return;
     // The other edge: the nearest of opposite polarity and a similar step, on either side.
     for (double d = kStrokeMinWidthPx; d <= width; d += kStrokeProbeStepPx) {
-      Probe other;
       for (const double side : {1.0, -1.0}) {
         const double r = r0 + side * d;
         const Probe p = probe(x + r * nx, y + r * ny, x, y, nx, ny);
         if (p.sign == -own.sign &&
             std::min(p.step, own.step) >= kStrokeMinStepRatio * std::max(p.step, own.step)) {
-          other = p;
-          break;
+          const double m = 0.5 * (own.offset + p.offset);
+          moments.Add(frame, x + m * nx, y + m * ny);
+          ++strokes;
+          return;
         }
       }
-      if (other.sign == 0) continue;
-      const double m = 0.5 * (own.offset + other.offset);
-      moments.Add(frame, x + m * nx, y + m * ny);
-      ++strokes;
-      break;
     }
-  }
+  });
   if (samples == 0 ||
       static_cast<double>(strokes) < options.stroke_min_share * static_cast<double>(samples)) {
     return std::nullopt;
@@ -522,15 +537,9 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
   const double cos2_max = cos_max * cos_max;
   const auto is_supported = [&](double x, double y, double nx, double ny) {
     for (const double o : {0.0, 1.0, -1.0}) {
-      const int px = static_cast<int>(std::lround(x + o * options.support_tolerance_px * nx));
-      const int py = static_cast<int>(std::lround(y + o * options.support_tolerance_px * ny));
-      if (px < 0 || py < 0 || px >= edges.width || py >= edges.height) continue;
-      const std::size_t p = static_cast<std::size_t>(py) * static_cast<std::size_t>(edges.width) +
-                            static_cast<std::size_t>(px);
-      if (edges.state[p] != kEdgePixelState) continue;
-      const double gx = edges.edge_gx[p], gy = edges.edge_gy[p];
-      const double dot = gx * nx + gy * ny;
-      if (dot * dot >= cos2_max * (gx * gx + gy * gy)) return true;
+      const long px = std::lround(x + o * options.support_tolerance_px * nx);
+      const long py = std::lround(y + o * options.support_tolerance_px * ny);
+      if (NormalStep(edges, px, py, nx, ny, cos2_max)) return true;
     }
     return false;
   };
@@ -576,19 +585,10 @@ void EllipseFinder::Run(const EdgeSegmentStore& segments, const ArcStore& arcs,
     const EllipseFrame f(e);
     // Support: the perimeter sampled about every pixel of arc length.
     int samples = 0, supported = 0;
-    for (double t = 0; t < kTwoPi;) {
-      const double ct = std::cos(t), st = std::sin(t);
-      const double x = e.cx + e.a * ct * f.c - e.b * st * f.s;
-      const double y = e.cy + e.a * ct * f.s + e.b * st * f.c;
-      const double lx = ct / e.a, ly = st / e.b;  // normal in the ellipse's frame
-      double nx = lx * f.c - ly * f.s, ny = lx * f.s + ly * f.c;
-      const double norm = Hypot(nx, ny);
-      nx /= norm;
-      ny /= norm;
+    WalkPerimeter(e, f, [&](double x, double y, double nx, double ny) {
       ++samples;
       supported += is_supported(x, y, nx, ny) ? 1 : 0;
-      t += 1.0 / Hypot(e.a * st, e.b * ct);
-    }
+    });
     const float support =
         samples > 0 ? static_cast<float>(supported) / static_cast<float>(samples) : 0.0f;
     const EllipseAcceptance accepted = AcceptEllipse(support, tested, supported, strip, options);

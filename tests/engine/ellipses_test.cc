@@ -176,9 +176,9 @@ int CountMatches(const std::vector<Ellipse>& found, const Ellipse& want, const T
                                         [&](const Ellipse& e) { return Matches(e, want, tol); }));
 }
 
-LowLevelFrame Detect(const cv::Mat& gray) {
+LowLevelFrame Detect(const cv::Mat& gray, const LowLevelOptions& options = {}) {
   LowLevelFrame frame;
-  RunLowLevelSerial(ViewOfMat(gray), {}, frame);
+  RunLowLevelSerial(ViewOfMat(gray), options, frame);
   return frame;
 }
 
@@ -290,9 +290,7 @@ Ellipse CentreLine(const Ellipse& inner, const Ellipse& outer) {
 LowLevelFrame DetectWithStrokeCentres(const cv::Mat& gray, bool stroke_centres) {
   LowLevelOptions options;
   options.ellipses.stroke_centres = stroke_centres;
-  LowLevelFrame frame;
-  RunLowLevelSerial(ViewOfMat(gray), options, frame);
-  return frame;
+  return Detect(gray, options);
 }
 
 class OutlineEllipseTest : public ::testing::TestWithParam<DrawnCase> {};
